@@ -1,0 +1,1 @@
+"""Shared by every worm package: node runtime, message classes, robot parameters, CLI."""

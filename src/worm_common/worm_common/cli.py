@@ -1,0 +1,61 @@
+"""
+The ``worm`` command: one front door, extended by each package through entry points.
+
+A package adds a verb with an entry point in the group ``worm.verbs`` whose value is a function
+``register(subparsers) -> None``; it adds its sub-parser and sets ``func`` (a callable taking the
+parsed arguments and returning an exit code) with ``set_defaults``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from importlib.metadata import entry_points
+import logging
+import sys
+from typing import Callable, Sequence
+
+from worm_common.errors import WormError
+
+
+__all__ = ['main', 'build_parser']
+
+VERB_GROUP = 'worm.verbs'
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Parser with every installed verb registered."""
+    parser = argparse.ArgumentParser(
+        prog='worm', description='Worm robot tools: nodes, topics, launch, bus, sim, gait, bags.')
+    parser.add_argument('--log-level', default='info',
+                        choices=['debug', 'info', 'warning', 'error'],
+                        help='log level of the command itself')
+    sub = parser.add_subparsers(dest='verb', metavar='VERB')
+    for ep in sorted(entry_points(group=VERB_GROUP), key=lambda e: e.name):
+        register: Callable[[argparse._SubParsersAction], None] = ep.load()  # type: ignore[type-arg]
+        register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``worm`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    logging.basicConfig(level=args.log_level.upper(), format='[%(levelname)s] [%(name)s] %(message)s')
+    func = getattr(args, 'func', None)
+    if func is None:
+        parser.print_help()
+        return 2
+    if extra and not getattr(args, 'accepts_extra', False):
+        parser.error(f'unrecognised arguments: {" ".join(extra)}')
+    args.extra = extra
+    try:
+        return int(func(args) or 0)
+    except WormError as err:
+        print(f'worm {args.verb}: error: {err}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,85 @@
+"""
+Message definitions: ROS 2 Jazzy's standard types and worm_msgs from its .msg files.
+
+One type store serves the DDS backend (classes and type hashes), the bag tools (serialisation,
+stored definitions) and the CLI. The worm_msgs definitions are read from, in order: the ament
+index (``$AMENT_PREFIX_PATH/share/worm_msgs/msg``), this package's data (copied by its build), and
+the source tree (editable installs).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+import os
+from pathlib import Path
+
+from rosbags.typesys import get_types_from_msg, Stores
+from rosbags.typesys import get_typestore as _rosbags_typestore
+from rosbags.typesys.store import Typestore
+
+from worm_common.errors import InterfaceError
+
+
+__all__ = ['WORM_MSGS', 'msg_dir', 'typestore', 'normalize_type_name', 'dds_type_name']
+
+#: The messages of worm_msgs, in dependency order.
+WORM_MSGS = ('ControlComponent', 'ControllerState', 'GaitCommand', 'GaitStatus', 'ServoState',
+             'ServoStates', 'TwinDivergence')
+
+
+def _candidates() -> list[Path]:
+    dirs = [Path(prefix) / 'share' / 'worm_msgs' / 'msg'
+            for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if prefix]
+    here = Path(__file__).resolve().parent
+    dirs.append(here / 'interfaces' / 'worm_msgs' / 'msg')
+    dirs.append(here.parent.parent / 'worm_msgs' / 'msg')
+    return dirs
+
+
+def msg_dir() -> Path:
+    """The folder holding worm_msgs' .msg files; InterfaceError if none is found."""
+    tried = _candidates()
+    for path in tried:
+        if all((path / f'{name}.msg').is_file() for name in WORM_MSGS):
+            return path
+    raise InterfaceError(
+        'worm_msgs .msg files not found; looked in: ' + ', '.join(str(p) for p in tried))
+
+
+@lru_cache(maxsize=1)
+def typestore() -> Typestore:
+    """ROS 2 Jazzy's type store with worm_msgs registered."""
+    store = _rosbags_typestore(Stores.ROS2_JAZZY)
+    folder = msg_dir()
+    types = {}
+    for name in WORM_MSGS:
+        text = (folder / f'{name}.msg').read_text(encoding='utf-8')
+        types.update(get_types_from_msg(text, f'worm_msgs/msg/{name}'))
+    store.register(types)
+    return store
+
+
+def normalize_type_name(name: str) -> str:
+    """
+    Return the canonical ``pkg/msg/Name`` for ``pkg/msg/Name``, ``pkg/Name`` or the DDS name.
+
+    >>> normalize_type_name('sensor_msgs::msg::dds_::JointState_')
+    'sensor_msgs/msg/JointState'
+    """
+    if '::' in name:
+        parts = name.split('::')
+        if len(parts) == 4 and parts[2] == 'dds_' and parts[3].endswith('_'):
+            return f'{parts[0]}/{parts[1]}/{parts[3][:-1]}'
+        raise InterfaceError(f'not a ROS 2 DDS type name: {name!r}')
+    parts = name.split('/')
+    if len(parts) == 2:
+        return f'{parts[0]}/msg/{parts[1]}'
+    if len(parts) == 3:
+        return name
+    raise InterfaceError(f'not a ROS 2 type name: {name!r} (expected pkg/msg/Name)')
+
+
+def dds_type_name(name: str) -> str:
+    """``sensor_msgs/msg/JointState`` -> ``sensor_msgs::msg::dds_::JointState_``."""
+    pkg, kind, base = normalize_type_name(name).split('/')
+    return f'{pkg}::{kind}::dds_::{base}_'

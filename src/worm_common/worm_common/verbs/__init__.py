@@ -1,0 +1,1 @@
+"""The worm command verbs that worm_common provides: run, topic, launch."""

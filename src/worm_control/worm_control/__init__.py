@@ -1,0 +1,1 @@
+"""Dynamics models, control laws and the controller node."""

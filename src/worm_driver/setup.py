@@ -1,0 +1,40 @@
+"""Setup for worm_driver: colcon (ament_python) and plain pip alike."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+
+package_name = 'worm_driver'
+
+
+def _share(folder: str, pattern: str) -> tuple[str, list[str]]:
+    return (os.path.join('share', package_name, folder), sorted(glob(os.path.join(folder, pattern))))
+
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        _share('launch', '*.launch.yaml'),
+        _share('config', '*.yaml'),
+    ],
+    package_data={package_name: ['py.typed']},
+    install_requires=['worm_common', 'pyserial>=3.5,<4'],
+    zip_safe=True,
+    maintainer='Worm robot developers',
+    maintainer_email='worm-robot@users.noreply.github.com',
+    description='Hiwonder LX-16A bus servo driver and virtual LX-16A bus.',
+    license='Apache-2.0',
+    python_requires='>=3.10',
+    entry_points={
+        'console_scripts': [
+        ],
+        'worm.verbs': [
+        ],
+    },
+)

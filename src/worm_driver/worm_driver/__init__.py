@@ -1,0 +1,1 @@
+"""LX-16A bus servo driver: protocol, bus, virtual bus and the bus node."""

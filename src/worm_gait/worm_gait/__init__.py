@@ -1,0 +1,1 @@
+"""Kinematics, inverse kinematics, metachronal gaits, trajectories and the planner node."""

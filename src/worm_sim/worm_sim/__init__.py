@@ -1,0 +1,1 @@
+"""PyBullet digital twin: URDF, world, range sensor and the twin node."""

@@ -10,7 +10,8 @@ package_name = 'worm_sim'
 
 
 def _share(folder: str, pattern: str) -> tuple[str, list[str]]:
-    return (os.path.join('share', package_name, folder), sorted(glob(os.path.join(folder, pattern))))
+    files = sorted(glob(os.path.join(folder, pattern)))
+    return (os.path.join('share', package_name, folder), files)
 
 
 setup(
@@ -22,6 +23,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         _share('launch', '*.launch.yaml'),
         _share('config', '*.yaml'),
+        _share('urdf', '*.urdf'),
     ],
     package_data={package_name: ['py.typed']},
     install_requires=['worm_common', 'numpy>=1.26,<3', 'pybullet>=3.2.6,<3.3'],
@@ -35,6 +37,7 @@ setup(
         'console_scripts': [
         ],
         'worm.verbs': [
+            'sim = worm_sim.verbs.sim:register',
         ],
     },
 )

@@ -1,0 +1,26 @@
+"""Typed errors of worm_sim."""
+
+from worm_common.errors import WormError
+
+
+__all__ = ['SimError', 'SimConfigError', 'SceneError', 'ModelError', 'ModeError']
+
+
+class SimError(WormError):
+    """Base of every error worm_sim raises on purpose."""
+
+
+class SimConfigError(SimError, ValueError):
+    """A simulation setting is invalid; the message names the value and says why."""
+
+
+class SceneError(SimError, ValueError):
+    """A scene description (surface, obstacles) is malformed."""
+
+
+class ModelError(SimError):
+    """The robot model cannot be built or loaded."""
+
+
+class ModeError(SimError):
+    """An operation was requested that the twin core's current mode does not offer."""

@@ -1,0 +1,33 @@
+"""Setup for worm_bag: colcon (ament_python) and plain pip alike."""
+
+from setuptools import find_packages, setup
+
+
+package_name = 'worm_bag'
+
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    package_data={package_name: ['py.typed']},
+    install_requires=['worm_common', 'numpy>=1.26,<3', 'matplotlib>=3.6,<4', 'scipy>=1.10',
+                      'rosbags>=0.11,<0.12'],
+    zip_safe=True,
+    maintainer='Worm robot developers',
+    maintainer_email='worm-robot@users.noreply.github.com',
+    description='Bag recording without ROS and comparison of hardware and twin runs.',
+    license='Apache-2.0',
+    python_requires='>=3.10',
+    entry_points={
+        'console_scripts': [
+        ],
+        'worm.verbs': [
+            'bag = worm_bag.verbs.bag:register',
+        ],
+    },
+)

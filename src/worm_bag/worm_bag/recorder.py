@@ -1,0 +1,238 @@
+"""
+The recorder core: serialized messages in, a rosbag2 bag (Jazzy format) out.
+
+No ROS here: a subscription source (``worm_bag.source``) feeds ``write`` from any thread. What
+is guaranteed (see docs/bags.md):
+
+- ``close()`` (the CLI calls it on SIGINT and SIGTERM): every message passed to ``write`` is in
+  the bag, with final metadata.
+- SIGKILL or a crash: every message written before the last completed flush is in the bag and
+  the bag opens as it is (rosbags, ``ros2 bag info``). Flushes happen every ``flush_period``
+  seconds of the injected clock (checked on each write and by ``flush_if_due``) and whenever
+  ``chunk_bytes`` are pending.
+- A disk error: ``write`` or ``flush`` raises BagWriteError naming the path; the bag keeps the
+  state of the last good flush and the recorder refuses further writes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+import sqlite3
+import threading
+import time
+
+from rosbags.interfaces import Connection
+from rosbags.rosbag2 import WriterError
+
+from worm_bag.errors import BagClosedError, BagTopicError, BagWriteError
+from worm_bag.qos import QosProfile
+from worm_bag.storage import DurableWriter, STORAGES
+from worm_common.errors import InterfaceError
+from worm_common.interfaces import normalize_type_name, typestore
+
+
+__all__ = ['BagRecorder', 'RecorderStats', 'format_progress']
+
+#: What a full disk or a vanished file raises below the recorder.
+_IO_ERRORS = (OSError, WriterError, sqlite3.Error)
+
+
+@dataclass(frozen=True)
+class RecorderStats:
+    """A snapshot for the progress line."""
+
+    path: str
+    storage: str
+    counts: dict[str, int] = field(default_factory=dict)
+    #: Bytes in the storage file plus what is pending in memory.
+    size_bytes: int = 0
+    #: Messages on disk as of the last flush (what survives a SIGKILL).
+    durable_count: int = 0
+    duration_s: float = 0.0
+    closed: bool = False
+    error: str = ''
+
+    @property
+    def total(self) -> int:
+        """Messages written, all topics."""
+        return sum(self.counts.values())
+
+
+def format_progress(stats: RecorderStats) -> str:
+    """One line: total, per-topic counts, size and duration."""
+    per_topic = ', '.join(f'{t} {n}' for t, n in sorted(stats.counts.items()))
+    return (f'{stats.total} msgs ({per_topic or "no topics yet"}), '
+            f'{stats.size_bytes / 1e6:.2f} MB, {stats.duration_s:.1f} s')
+
+
+class BagRecorder:
+    """
+    Thread-safe writer of one rosbag2 bag; topics may be added at any time.
+
+    ``clock`` (seconds, monotonic) paces the flushes; inject a fake one in tests.
+    """
+
+    def __init__(self, path: str | Path, storage: str = 'mcap', *, flush_period: float = 1.0,
+                 chunk_bytes: int = 1 << 20, fsync: bool = False,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        if storage not in STORAGES:
+            raise ValueError(f'storage {storage!r} is not one of {", ".join(sorted(STORAGES))}')
+        if not flush_period > 0:
+            raise ValueError(f'flush_period {flush_period} must be > 0 s')
+        self.path = Path(path)
+        self.storage = storage
+        self.flush_period = flush_period
+        self.chunk_bytes = chunk_bytes
+        self._clock = clock
+        self._lock = threading.Lock()
+        self._writer = DurableWriter(self.path, storage, fsync=fsync)
+        self._topics: dict[str, Connection] = {}
+        self._state = 'new'
+        self._error = ''
+        self._durable = 0
+        self._last_flush = 0.0
+
+    def open(self) -> BagRecorder:
+        """Create the bag directory (must not exist) with an empty, readable bag."""
+        with self._lock:
+            if self._state != 'new':
+                raise BagClosedError(f'bag {self.path} was already opened')
+            try:
+                self._writer.open()
+            except _IO_ERRORS as err:
+                raise BagWriteError(f'cannot create bag {self.path}: {err}', str(self.path)) \
+                    from err
+            self._state = 'open'
+            self._last_flush = self._clock()
+        return self
+
+    def add_topic(self, name: str, type_name: str,
+                  offered_qos: Sequence[QosProfile] = (), *,
+                  msgdef: str | None = None, type_hash: str | None = None) -> None:
+        """
+        Register ``name`` with its type; again with the same type is a no-op.
+
+        ``type_name`` may be ``pkg/msg/Name``, ``pkg/Name`` or the DDS name. Types outside the
+        Jazzy + worm_msgs type store need ``msgdef`` (ros2msg text) and ``type_hash`` (RIHS01).
+        """
+        try:
+            msgtype = normalize_type_name(type_name)
+        except InterfaceError as err:
+            raise BagTopicError(f'topic {name}: {err}') from err
+        with self._lock:
+            self._check_open()
+            known = self._topics.get(name)
+            if known is not None:
+                if known.msgtype != msgtype:
+                    raise BagTopicError(
+                        f'topic {name} is recorded as {known.msgtype}, not {msgtype}')
+                return
+            store = typestore()
+            if msgdef is None and msgtype not in store.fielddefs:
+                raise BagTopicError(f'topic {name}: type {msgtype} is not in the type store '
+                                    '(Jazzy + worm_msgs) and no definition was given')
+            try:
+                conn = self._writer.add_connection(
+                    name, msgtype, typestore=store, msgdef=msgdef, rihs01=type_hash,
+                    offered_qos_profiles=[q.to_rosbags() for q in offered_qos])
+            except WriterError as err:
+                raise BagTopicError(f'topic {name}: {err}') from err
+            self._topics[name] = conn
+
+    def write(self, topic: str, data: bytes | memoryview, receive_time_ns: int) -> None:
+        """Append one CDR-serialized message; flushes when a period or chunk is due."""
+        with self._lock:
+            self._check_open()
+            conn = self._topics.get(topic)
+            if conn is None:
+                raise BagTopicError(f'topic {topic} was not added; known: '
+                                    f'{", ".join(sorted(self._topics)) or "none"}')
+            try:
+                self._writer.write(conn, int(receive_time_ns), data)
+            except _IO_ERRORS as err:
+                self._fail_locked(err)
+                raise BagWriteError(self._error, str(self.path)) from err
+            if (self._clock() - self._last_flush >= self.flush_period
+                    or self._writer.pending_bytes() >= self.chunk_bytes):
+                self._flush_locked()
+
+    def flush(self) -> None:
+        """Make everything written so far durable (survives SIGKILL) and readable."""
+        with self._lock:
+            self._check_open()
+            self._flush_locked()
+
+    def flush_if_due(self) -> None:
+        """Flush if ``flush_period`` has passed; for a timer when no messages arrive."""
+        with self._lock:
+            if self._state == 'open' and self._clock() - self._last_flush >= self.flush_period:
+                self._flush_locked()
+
+    def stats(self) -> RecorderStats:
+        """Counts per topic, size and duration so far."""
+        with self._lock:
+            w = self._writer
+            counts = {c.topic: w.counts.get(c.id, 0) for c in self._topics.values()}
+            total = sum(counts.values())
+            span = (w.max_timestamp - w.min_timestamp) / 1e9 if total else 0.0
+            return RecorderStats(str(self.path), self.storage, counts,
+                                 self._file_size() + w.pending_bytes(), self._durable, span,
+                                 self._state == 'closed', self._error)
+
+    def close(self) -> RecorderStats:
+        """Write everything and the final metadata; idempotent. Returns the final stats."""
+        with self._lock:
+            if self._state == 'open':
+                try:
+                    self._writer.close()
+                    self._durable = sum(self._writer.counts.values())
+                except _IO_ERRORS as err:
+                    self._fail_locked(err)
+                    self._state = 'closed'
+                    raise BagWriteError(self._error, str(self.path)) from err
+                self._state = 'closed'
+            elif self._state == 'failed':
+                self._writer.abort()
+                self._state = 'closed'
+            elif self._state == 'new':
+                self._state = 'closed'
+        return self.stats()
+
+    def __enter__(self) -> BagRecorder:
+        return self.open() if self._state == 'new' else self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _check_open(self) -> None:
+        if self._state == 'failed':
+            raise BagWriteError(f'recording to {self.path} stopped after: {self._error}',
+                                str(self.path))
+        if self._state != 'open':
+            raise BagClosedError(f'bag {self.path} is {self._state}, not open')
+
+    def _flush_locked(self) -> None:
+        try:
+            self._writer.flush()
+        except _IO_ERRORS as err:
+            self._fail_locked(err)
+            raise BagWriteError(self._error, str(self.path)) from err
+        self._durable = sum(self._writer.counts.values())
+        self._last_flush = self._clock()
+
+    def _fail_locked(self, err: BaseException) -> None:
+        self._error = (f'writing bag {self.path} failed: {err}; the bag keeps the '
+                       f'{self._durable} messages of the last flush')
+        self._state = 'failed'
+        try:
+            self._writer.restore()
+        except _IO_ERRORS:
+            pass
+
+    def _file_size(self) -> int:
+        try:
+            return sum(p.stat().st_size for p in self.path.iterdir() if p.is_file())
+        except OSError:
+            return 0

@@ -1,0 +1,301 @@
+"""
+One LX-16A bus over an injected transport: request/response under a lock, echo handling, retries.
+
+The transport is a pyserial port or anything with ``read(n)``, ``write(data)``, a ``timeout``
+attribute and, optionally, ``reset_input_buffer()`` and ``close()``. Each transaction flushes the
+input, writes the request and, for reads, waits for the matching reply; an attempt is bounded by
+twice its timeout and the number of attempts by ``retries + 1``. Echo handling: ``off`` (the
+Hiwonder USB board), ``on`` (one-wire adapters: the host hears its own request before the reply,
+and writes wait for their echo) or ``auto`` (a received frame byte-identical to a request just sent
+is dropped as an echo). Every failure is a typed :class:`BusError` and is counted.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+import threading
+import time
+from typing import Protocol
+
+from worm_driver.errors import (
+    BusError,
+    BusTimeoutError,
+    ChecksumError,
+    CorruptReplyError,
+    DriverConfigError,
+    FrameError,
+    PortError,
+    ProtocolError,
+    ServoNotFoundError,
+    UnexpectedReplyError,
+)
+from worm_driver.protocol import (
+    BROADCAST_ID,
+    Command,
+    encode_frame,
+    Frame,
+    frame_length,
+    is_read,
+    pack_params,
+    reply_length,
+)
+from worm_driver.reader import FrameKind, FrameReader
+
+
+__all__ = ['Bus', 'BusCounters', 'BusSettings', 'Collected', 'EchoMode', 'Transport']
+
+
+class Transport(Protocol):
+    """What the bus needs of a port (pyserial's ``Serial`` is one)."""
+
+    timeout: float | None
+
+    def read(self, size: int = 1) -> bytes:
+        """Up to ``size`` bytes, fewer after ``timeout`` seconds."""
+
+    def write(self, data: bytes) -> int | None:
+        """Queue ``data`` for sending."""
+
+
+class EchoMode(str, Enum):
+    """How the bus treats its own bytes coming back on a one-wire line."""
+
+    OFF = 'off'
+    ON = 'on'
+    AUTO = 'auto'
+
+
+@dataclass(frozen=True)
+class BusSettings:
+    """Timing and echo settings; defaults suit the Hiwonder USB/TTL board."""
+
+    #: Seconds to wait for a reply on one attempt (libraries need >= 20 ms through USB).
+    timeout: float = 0.05
+    #: Extra attempts after a failed one.
+    retries: int = 2
+    echo: EchoMode = EchoMode.AUTO
+
+    def __post_init__(self) -> None:
+        if not 0.001 <= self.timeout <= 5.0:
+            raise DriverConfigError(f'bus timeout {self.timeout} s is outside 0.001..5 s')
+        if not 0 <= self.retries <= 10:
+            raise DriverConfigError(f'bus retries {self.retries} is outside 0..10')
+        object.__setattr__(self, 'echo', EchoMode(self.echo))
+
+
+@dataclass
+class BusCounters:
+    """What happened on the bus since it was created (for diagnostics)."""
+
+    requests: int = 0
+    writes: int = 0
+    replies: int = 0
+    retries: int = 0
+    timeouts: int = 0
+    not_found: int = 0
+    checksum_errors: int = 0
+    frame_errors: int = 0
+    unexpected: int = 0
+    echoes: int = 0
+    missing_echoes: int = 0
+    port_errors: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        """A copy as a plain dict."""
+        return asdict(self)
+
+
+@dataclass
+class Collected:
+    """Every reply heard within a listening window, and how many bad frames came with them."""
+
+    frames: list[Frame] = field(default_factory=list)
+    corrupt: int = 0
+    received_bytes: int = 0
+
+
+class Bus:
+    """Request/response access to the servos behind one port; thread-safe."""
+
+    def __init__(self, transport: Transport, settings: BusSettings | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.transport = transport
+        self.settings = settings or BusSettings()
+        self.counters = BusCounters()
+        self._clock = clock
+        self._lock = threading.RLock()
+        kind = FrameKind.REPLY if self.settings.echo is EchoMode.OFF else FrameKind.ANY
+        self._reader = FrameReader(kind)
+        self._sent: deque[bytes] = deque(maxlen=8)
+        self._timeout_set: float | None = None
+
+    def write(self, servo_id: int, command: Command, *values: int) -> None:
+        """Send a command that gets no reply (a write, or anything to the broadcast ID)."""
+        request = encode_frame(servo_id, command, pack_params(command, values))
+        with self._lock:
+            self._flush()
+            self._send(request)
+            self.counters.writes += 1
+            if self.settings.echo is EchoMode.ON:
+                self._await_echo(request)
+
+    def read(self, servo_id: int, command: Command, *, timeout: float | None = None,
+             retries: int | None = None) -> tuple[int, ...]:
+        """Send a read command to one servo and return its reply's fields."""
+        return self.transact(servo_id, command, timeout=timeout, retries=retries).values()
+
+    def transact(self, servo_id: int, command: Command, *, timeout: float | None = None,
+                 retries: int | None = None) -> Frame:
+        """Send read ``command`` to ``servo_id``; the reply frame, after retries if needed."""
+        if not is_read(command):
+            raise BusError(f'{command.name} gets no reply; use write()')
+        if servo_id == BROADCAST_ID and command is not Command.ID_READ:
+            raise BusError(f'{command.name} to the broadcast ID gets no reply')
+        request = encode_frame(servo_id, command)
+        timeout = self.settings.timeout if timeout is None else timeout
+        retries = self.settings.retries if retries is None else retries
+        errors: list[BusError] = []
+        with self._lock:
+            for attempt in range(retries + 1):
+                if attempt:
+                    self.counters.retries += 1
+                try:
+                    return self._attempt(request, servo_id, command, timeout)
+                except (BusTimeoutError, CorruptReplyError, UnexpectedReplyError) as err:
+                    errors.append(err)
+        if all(type(e) is ServoNotFoundError for e in errors):
+            self.counters.not_found += 1
+            raise ServoNotFoundError(
+                f'servo {servo_id}: no reply to {command.name} in {len(errors)} attempt(s) '
+                f'of {timeout * 1000:.0f} ms')
+        raise errors[-1]
+
+    def collect(self, servo_id: int, command: Command, window: float) -> Collected:
+        """Send a read and gather every reply for ``window`` seconds (scans, duplicate checks)."""
+        request = encode_frame(servo_id, command)
+        result = Collected()
+        with self._lock:
+            self._flush()
+            self._send(request)
+            self.counters.requests += 1
+            deadline = self._clock() + window
+            while (frame := self._next_frame(deadline, 10, result)) is not None:
+                if self._is_echo(frame):
+                    continue
+                if frame.command is command and len(frame.params) + 3 == reply_length(command):
+                    self.counters.replies += 1
+                    result.frames.append(frame)
+                else:
+                    self.counters.unexpected += 1
+        return result
+
+    def close(self) -> None:
+        """Close the transport if it can be closed; never raises."""
+        close = getattr(self.transport, 'close', None)
+        if close is not None:
+            try:
+                close()
+            except OSError:
+                pass
+
+    def _attempt(self, request: bytes, servo_id: int, command: Command, timeout: float) -> Frame:
+        self._flush()
+        self._send(request)
+        self.counters.requests += 1
+        want = frame_length(reply_length(command))
+        if self.settings.echo is EchoMode.ON:
+            want += len(request)
+        seen = Collected()
+        deadline = self._clock() + timeout
+        unexpected = 0
+        while (frame := self._next_frame(deadline, want, seen)) is not None:
+            if self._is_echo(frame):
+                continue
+            if ((frame.servo_id == servo_id or servo_id == BROADCAST_ID)
+                    and frame.command is command
+                    and len(frame.params) + 3 == reply_length(command)):
+                self.counters.replies += 1
+                return frame
+            unexpected += 1
+            self.counters.unexpected += 1
+        self.counters.timeouts += 1
+        what = f'servo {servo_id} {command.name}'
+        if seen.corrupt:
+            raise CorruptReplyError(f'{what}: {seen.corrupt} corrupt frame(s), no valid reply '
+                                    '(two servos on one ID?)')
+        if unexpected:
+            raise UnexpectedReplyError(f'{what}: {unexpected} reply(ies) from another ID or '
+                                       'command, none matching')
+        if seen.received_bytes:
+            raise BusTimeoutError(f'{what}: {seen.received_bytes} byte(s) but no frame within '
+                                  f'{timeout * 1000:.0f} ms')
+        raise ServoNotFoundError(f'{what}: no reply within {timeout * 1000:.0f} ms')
+
+    def _next_frame(self, deadline: float, want: int, seen: Collected) -> Frame | None:
+        """Next frame from the port before ``deadline``; protocol errors are counted."""
+        while True:
+            try:
+                frame = self._reader.next_frame()
+            except ChecksumError:
+                self.counters.checksum_errors += 1
+                seen.corrupt += 1
+                continue
+            except (FrameError, ProtocolError):
+                self.counters.frame_errors += 1
+                seen.corrupt += 1
+                continue
+            if frame is not None:
+                return frame
+            remaining = deadline - self._clock()
+            if remaining <= 0:
+                return None
+            data = self._read(max(1, want - self._reader.buffered), remaining)
+            seen.received_bytes += len(data)
+            self._reader.feed(data)
+
+    def _is_echo(self, frame: Frame) -> bool:
+        if self.settings.echo is EchoMode.OFF or frame.encode() not in self._sent:
+            return False
+        self.counters.echoes += 1
+        return True
+
+    def _await_echo(self, request: bytes) -> None:
+        seen = Collected()
+        deadline = self._clock() + self.settings.timeout
+        while (frame := self._next_frame(deadline, len(request), seen)) is not None:
+            if frame.encode() == request:
+                self.counters.echoes += 1
+                return
+            self.counters.unexpected += 1
+        self.counters.missing_echoes += 1
+
+    def _flush(self) -> None:
+        self._reader.reset()
+        reset = getattr(self.transport, 'reset_input_buffer', None)
+        try:
+            if reset is not None:
+                reset()
+        except OSError as err:
+            self.counters.port_errors += 1
+            raise PortError(f'flushing the port input failed: {err}') from err
+
+    def _send(self, request: bytes) -> None:
+        self._sent.append(request)
+        try:
+            self.transport.write(request)
+        except OSError as err:
+            self.counters.port_errors += 1
+            raise PortError(f'writing {request.hex(" ")} failed: {err}') from err
+
+    def _read(self, size: int, timeout: float) -> bytes:
+        try:
+            if self._timeout_set is None or abs(self._timeout_set - timeout) > 0.002:
+                self.transport.timeout = timeout
+                self._timeout_set = timeout
+            return bytes(self.transport.read(size))
+        except OSError as err:
+            self.counters.port_errors += 1
+            raise PortError(f'reading the port failed: {err}') from err

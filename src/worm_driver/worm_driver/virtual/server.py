@@ -1,0 +1,292 @@
+"""
+The virtual LX-16A bus: a pseudo-terminal whose slave is linked at a path, servo models behind it.
+
+``with VirtualBus('/tmp/worm-bus', ids=(1, 2, 3, 4, 5)) as vbus:`` opens a pty in raw mode,
+symlinks its slave at the path and serves it from a thread; any LX-16A library opens the path as
+a serial port. Options: ``echo`` (a one-wire adapter: the host hears its own bytes),
+``wire_timing`` (bytes take 10 bits at ``baud`` on a half-duplex wire, replies come
+``reply_latency`` after a request ends) and :class:`~worm_driver.virtual.faults.Faults`, which may
+be changed at run time. :meth:`VirtualBus.unplug` / :meth:`VirtualBus.replug` close the pty and
+bring up a new one at the same path, as an unplugged and replugged USB adapter does; from another
+process, SIGUSR1 and SIGUSR2 do the same (see :func:`install_signal_handlers`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+import heapq
+import os
+from pathlib import Path
+import select
+import signal
+import threading
+import time
+import tty
+
+from worm_common.robot import default_robot
+from worm_driver.errors import EmulatorError
+from worm_driver.protocol import BROADCAST_ID, Command, Frame, MAX_ID
+from worm_driver.reader import FrameKind, FrameReader
+from worm_driver.virtual.faults import collide, Faults
+from worm_driver.virtual.model import VirtualServo
+
+
+__all__ = ['VirtualBus', 'install_signal_handlers']
+
+_SPIN = 0.0005  # wait the last half millisecond of a scheduled write by spinning
+
+
+def _home_positions() -> dict[int, int]:
+    return {j.servo_id: j.home_units for j in default_robot().joints}
+
+
+class VirtualBus:
+    """Virtual servos served on a pty linked at ``link``; a context manager."""
+
+    def __init__(self, link: str | Path, ids: Iterable[int] = (1, 2, 3, 4, 5), *,
+                 echo: bool = False, wire_timing: bool = False, faults: Faults | None = None,
+                 reply_latency: float = 0.0001, baud: int = 115200,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.link = Path(link)
+        ids = tuple(ids)
+        if not ids or len(set(ids)) != len(ids) or not all(0 <= i <= MAX_ID for i in ids):
+            raise EmulatorError(f'virtual servo IDs {ids} must be unique and in 0..{MAX_ID}')
+        self.echo = echo
+        self.wire_timing = wire_timing
+        self.faults = faults or Faults()
+        self.reply_latency = reply_latency
+        self.byte_time = 10.0 / baud
+        self.clock = clock
+        homes = _home_positions()
+        now = clock()
+        self.servos = [VirtualServo.create(i, homes.get(i, 500), now) for i in ids]
+        self.lock = threading.RLock()
+        self.requests = 0
+        self.replugs = 0
+        self.plugged = threading.Event()
+        self._twins: dict[int, VirtualServo] = {}
+        self._master: int | None = None
+        self._slave: int | None = None
+        self._reader = FrameReader(FrameKind.REQUEST)
+        self._pending: list[tuple[float, int, bytes]] = []
+        self._seq = 0
+        self._wire_free = 0.0
+        self._control: list[str] = []
+        self._wake_r, self._wake_w = os.pipe()
+        os.set_blocking(self._wake_w, False)
+        self._stopping = False
+        self._thread: threading.Thread | None = None
+
+    def __enter__(self) -> VirtualBus:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    def servo(self, servo_id: int) -> VirtualServo:
+        """The (first) virtual servo that has ID ``servo_id``."""
+        for s in self.servos:
+            if s.id == servo_id:
+                return s
+        raise EmulatorError(f'no virtual servo has ID {servo_id}')
+
+    def start(self) -> None:
+        """Open the pty, link it and start serving."""
+        if self._thread is not None:
+            raise EmulatorError('virtual bus already started')
+        self._open_pty()
+        self._thread = threading.Thread(target=self._serve, name='virtual-lx16a', daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop serving, close the pty, remove the link; idempotent."""
+        self._stopping = True
+        self._wake()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+        self._close_pty()
+        for fd in (self._wake_r, self._wake_w):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self._wake_r = self._wake_w = -1
+
+    def request_unplug(self) -> None:
+        """Ask the server to hang up (safe from a signal handler)."""
+        self._control.append('unplug')
+        self._wake()
+
+    def request_replug(self) -> None:
+        """Ask the server to bring the port back (safe from a signal handler)."""
+        self._control.append('replug')
+        self._wake()
+
+    def unplug(self, timeout: float = 2.0) -> None:
+        """Hang up: close the pty and remove the link, as an unplugged adapter does."""
+        self.request_unplug()
+        self._wait(lambda: not self.plugged.is_set(), timeout, 'unplug')
+
+    def replug(self, timeout: float = 2.0) -> None:
+        """A new pty at the same link, as a replugged adapter does."""
+        self.request_replug()
+        self._wait(self.plugged.is_set, timeout, 'replug')
+
+    def _wait(self, done: Callable[[], bool], timeout: float, what: str) -> None:
+        deadline = time.monotonic() + timeout
+        while not done():
+            if time.monotonic() > deadline:
+                raise EmulatorError(f'virtual bus did not {what} within {timeout} s')
+            time.sleep(0.001)
+
+    def _wake(self) -> None:
+        try:
+            os.write(self._wake_w, b'x')
+        except OSError:
+            pass
+
+    def _open_pty(self) -> None:
+        if self.link.exists() and not self.link.is_symlink():
+            raise EmulatorError(f'{self.link} exists and is not a symlink; refusing to replace it')
+        master, slave = os.openpty()
+        tty.setraw(slave)
+        os.set_blocking(master, False)
+        tmp = self.link.with_name(f'.{self.link.name}.{os.getpid()}.tmp')
+        tmp.unlink(missing_ok=True)
+        os.symlink(os.ttyname(slave), tmp)
+        os.replace(tmp, self.link)
+        self._master, self._slave = master, slave
+        self._reader.reset()
+        self.plugged.set()
+
+    def _close_pty(self) -> None:
+        self.plugged.clear()
+        if self._master is not None and self._slave is not None:
+            name = os.ttyname(self._slave)
+            if self.link.is_symlink() and os.readlink(self.link) == name:
+                self.link.unlink()
+        for fd in (self._master, self._slave):
+            if fd is not None:
+                os.close(fd)
+        self._master = self._slave = None
+        self._pending.clear()
+
+    def _serve(self) -> None:
+        while not self._stopping:
+            while self._control:
+                cmd = self._control.pop(0)
+                if cmd == 'unplug' and self._master is not None:
+                    self._close_pty()
+                elif cmd == 'replug' and self._master is None:
+                    self._open_pty()
+                    self.replugs += 1
+            fds = [self._wake_r] + ([self._master] if self._master is not None else [])
+            ready, _, _ = select.select(fds, [], [], self._select_timeout())
+            if self._wake_r in ready:
+                os.read(self._wake_r, 512)
+            if self._master is not None and self._master in ready:
+                self._receive()
+            self._write_due()
+
+    def _select_timeout(self) -> float:
+        if not self._pending:
+            return 0.1
+        wait = self._pending[0][0] - self.clock()
+        if wait < _SPIN:
+            while self._pending[0][0] > self.clock():
+                pass
+            return 0.0
+        return min(wait - _SPIN, 0.1)
+
+    def _receive(self) -> None:
+        assert self._master is not None
+        try:
+            data = os.read(self._master, 4096)
+        except (BlockingIOError, InterruptedError):
+            return
+        except OSError:
+            return
+        now = self.clock()
+        start = max(now, self._wire_free) if self.wire_timing else now
+        bt = self.byte_time if self.wire_timing else 0.0
+        self._wire_free = start + len(data) * bt
+        if self.echo:
+            self._schedule(self._wire_free, data)
+        held = self._reader.buffered
+        self._reader.feed(data)
+        frames, _ = self._reader.drain()
+        consumed = 0
+        for frame in frames:
+            consumed += len(frame.params) + 6
+            end = start + max(0, consumed - held) * bt
+            self._answer(frame, end)
+
+    def _answer(self, frame: Frame, end: float) -> None:
+        self.requests += 1
+        reply = self._dispatch(frame, self.clock())
+        if reply is None:
+            return
+        reply = self.faults.mangle(reply)
+        if reply is None:
+            return
+        at = end + self.faults.delay + (self.reply_latency if self.wire_timing else 0.0)
+        if self.wire_timing:
+            at = max(at, self._wire_free) + len(reply) * self.byte_time
+            self._wire_free = at
+        self._schedule(at, reply)
+
+    def _dispatch(self, frame: Frame, now: float) -> bytes | None:
+        broadcast = frame.servo_id == BROADCAST_ID
+        replies: list[bytes] = []
+        with self.lock:
+            faults = self.faults
+            for servo in self.servos:
+                if servo.id in faults.missing or not (broadcast or servo.id == frame.servo_id):
+                    continue
+                targets = [servo]
+                if servo.id in faults.duplicate:
+                    targets.append(self._twin(servo))
+                for target in targets:
+                    target.stalled = target.id in faults.stall
+                    reply = target.handle(frame, now)
+                    if reply is not None and (not broadcast or frame.command is Command.ID_READ):
+                        replies.append(reply)
+        if not replies:
+            return None
+        out = replies[0]
+        for other in replies[1:]:
+            out = collide(out, other)
+        return out
+
+    def _twin(self, servo: VirtualServo) -> VirtualServo:
+        twin = self._twins.get(servo.id)
+        if twin is None or twin.id != servo.id:
+            twin = VirtualServo.create(servo.id, servo.position + 7, servo.now)
+            twin.temperature = servo.temperature + 3
+            self._twins[servo.id] = twin
+        return twin
+
+    def _schedule(self, at: float, data: bytes) -> None:
+        self._seq += 1
+        heapq.heappush(self._pending, (at, self._seq, data))
+        if at <= self.clock():
+            self._write_due()
+
+    def _write_due(self) -> None:
+        now = self.clock()
+        while self._pending and self._pending[0][0] <= now:
+            _, _, data = heapq.heappop(self._pending)
+            if self._master is None:
+                continue
+            try:
+                os.write(self._master, data)
+            except OSError:
+                pass
+
+
+def install_signal_handlers(vbus: VirtualBus) -> None:
+    """SIGUSR1 unplugs, SIGUSR2 replugs ``vbus`` (call from the main thread)."""
+    signal.signal(signal.SIGUSR1, lambda *_: vbus.request_unplug())
+    signal.signal(signal.SIGUSR2, lambda *_: vbus.request_replug())

@@ -9,10 +9,10 @@ parsed arguments and returning an exit code) with ``set_defaults``.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Sequence
 from importlib.metadata import entry_points
 import logging
 import sys
-from typing import Callable, Sequence
 
 from worm_common.errors import WormError
 
@@ -40,7 +40,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``worm`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
-    logging.basicConfig(level=args.log_level.upper(), format='[%(levelname)s] [%(name)s] %(message)s')
+    logging.basicConfig(level=args.log_level.upper(),
+                        format='[%(levelname)s] [%(name)s] %(message)s')
     func = getattr(args, 'func', None)
     if func is None:
         parser.print_help()

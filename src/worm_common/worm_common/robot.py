@@ -12,9 +12,10 @@ Angle convention (REP 103): x forward (head direction), z up, every joint turns 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 import math
-from typing import Any, Mapping
+from typing import Any
 
 from worm_common.errors import ParameterError
 
@@ -85,7 +86,7 @@ class JointSpec:
                 f'{self.name}: limits [{self.lower}, {self.upper}] must be finite and ordered')
 
     def servo_range(self, servo: ServoSpec) -> tuple[float, float]:
-        """Joint angles [rad] reachable inside the servo's 0..1000 units, given home and direction."""
+        """Joint angles [rad] reachable in the servo's 0..1000 units, given home and direction."""
         a = self.direction * (servo.units_min - self.home_units) * RAD_PER_UNIT
         b = self.direction * (servo.units_max - self.home_units) * RAD_PER_UNIT
         return (min(a, b), max(a, b))
@@ -229,7 +230,7 @@ class RobotParameters:
             if len(seq) != len(joints):
                 raise ParameterError(
                     f'{key} has {len(seq)} values for {len(joints)} joints: {seq}')
-            joints = [replace(j, **{attr: v}) for j, v in zip(joints, seq)]
+            joints = [replace(j, **{attr: v}) for j, v in zip(joints, seq, strict=True)]
         return replace(self, joints=tuple(joints),
                        **{k: float(values[k]) for k in scalars if k in values})
 

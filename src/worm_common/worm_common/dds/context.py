@@ -1,0 +1,201 @@
+"""
+The process-wide context: init/shutdown state, global arguments, participant, signals.
+
+One DDS participant per process, as rmw_cyclonedds has, and signal handling as rclpy does it.
+
+rclpy's signal handlers, which this mirrors: SIGINT and SIGTERM shut every context down and wake
+every executor; SIGINT then raises KeyboardInterrupt as Python's default handler does, SIGTERM
+makes ``spin`` raise ExternalShutdownException. A C-level DDS wait cannot run Python handlers, so
+the signal's wakeup byte is read by a small thread that wakes the executors' wait sets.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import logging
+import os
+import signal
+import socket
+import sys
+import threading
+from typing import Any
+
+from cyclonedds.core import GuardCondition
+from cyclonedds.domain import Domain, DomainParticipant
+from cyclonedds.qos import Policy, Qos
+from cyclonedds.topic import Topic
+
+from worm_common.dds import logging as dds_logging
+from worm_common.dds.config import cyclone_config, discovery_options, domain_id_from_env
+from worm_common.errors import RuntimeBackendError
+from worm_common.rosargs import parse_ros_args, RosArgs
+
+
+__all__ = ['Context', 'get_default_context']
+
+_log = logging.getLogger('worm_common.dds')
+
+
+class Context:
+    """Initialisation state, global arguments and the DDS participant of this process."""
+
+    def __init__(self) -> None:
+        self._lock = threading.RLock()
+        self._initialized = False
+        self._shutdown = False
+        self._callbacks: list[Callable[[], None]] = []
+        self._wakers: list[GuardCondition] = []
+        self.ros_args: RosArgs = parse_ros_args([])[0]
+        self.domain_id = 0
+        self._domain: Domain | None = None
+        self._participant: DomainParticipant | None = None
+        self._topics: dict[str, Topic] = {}
+        self.graph: Any = None
+
+    def init(self, args: list[str] | None = None, *, domain_id: int | None = None) -> None:
+        """Parse the global ``--ros-args`` of ``args`` (default ``sys.argv``) and initialise."""
+        with self._lock:
+            if self._initialized and not self._shutdown:
+                raise RuntimeError('Context.init() must only be called once')
+            argv = list(sys.argv if args is None else args)
+            self.ros_args = parse_ros_args(argv[1:] if argv else [])[0]
+            self.domain_id = domain_id_from_env() if domain_id is None else int(domain_id)
+            dds_logging.configure(dict(self.ros_args.log_levels))
+            self._initialized = True
+            self._shutdown = False
+
+    def ok(self) -> bool:
+        """True between init() and shutdown()."""
+        return self._initialized and not self._shutdown
+
+    def shutdown(self) -> None:
+        """Shut down: run the shutdown callbacks, wake every executor."""
+        with self._lock:
+            if not self.ok():
+                raise RuntimeError('failed to shutdown: rcl_shutdown already called on the '
+                                   'given context')
+            self._shutdown = True
+            callbacks, self._callbacks = self._callbacks, []
+        for callback in callbacks:
+            callback()
+        self.wake_all()
+
+    def try_shutdown(self) -> None:
+        """Shut down if not already shut down."""
+        with self._lock:
+            if self.ok():
+                self.shutdown()
+
+    def on_shutdown(self, callback: Callable[[], None]) -> None:
+        """Call ``callback`` when the context shuts down."""
+        with self._lock:
+            self._callbacks.append(callback)
+
+    @property
+    def participant(self) -> DomainParticipant:
+        """The process's participant, created on first use."""
+        with self._lock:
+            if self._participant is None:
+                self._participant = self._create_participant()
+            return self._participant
+
+    def _create_participant(self) -> DomainParticipant:
+        config = cyclone_config(discovery_options())
+        _log.debug('Cyclone DDS config for domain %d: %s', self.domain_id, config)
+        try:
+            self._domain = Domain(self.domain_id, config) if config else None
+            participant = DomainParticipant(
+                self.domain_id, qos=Qos(Policy.Userdata(b'enclave=/;')))
+        except Exception as err:  # cyclonedds raises DDSException with a code only
+            raise RuntimeBackendError(
+                f'cannot create a DDS participant in domain {self.domain_id}: {err}; '
+                f'config: {config or "(Cyclone defaults)"}') from err
+        from worm_common.dds.graph import Graph
+        self.graph = Graph(participant)
+        return participant
+
+    def topic(self, fq_name: str, msg_type: type) -> Topic:
+        """The DDS topic ``rt<fq_name>`` of ``msg_type``, created once per process."""
+        with self._lock:
+            key = f'{fq_name}|{msg_type.__idl_typename__}'
+            if key not in self._topics:
+                self._topics[key] = Topic(self.participant, 'rt' + fq_name, msg_type)
+            return self._topics[key]
+
+    def new_waker(self) -> GuardCondition:
+        """A guard condition that shutdown and signals trigger, for an executor's wait set."""
+        guard = GuardCondition(self.participant)
+        with self._lock:
+            self._wakers.append(guard)
+        return guard
+
+    def wake_all(self) -> None:
+        """Trigger every waker."""
+        with self._lock:
+            wakers = list(self._wakers)
+        for guard in wakers:
+            guard.set(True)
+
+
+_default = Context()
+
+
+def get_default_context() -> Context:
+    """The default (global) context."""
+    return _default
+
+
+class _SignalBridge:
+    """Installs rclpy-like SIGINT/SIGTERM handlers and wakes executors when a signal arrives."""
+
+    def __init__(self) -> None:
+        self.installed = False
+        self._previous: dict[int, Any] = {}
+        self._old_fd = -1
+
+    def install(self) -> None:
+        if self.installed or threading.current_thread() is not threading.main_thread():
+            return
+        reader, writer = socket.socketpair()
+        reader.setblocking(True)
+        writer.setblocking(False)
+        self._sockets = (reader, writer)
+        self._old_fd = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self._previous[sig] = signal.signal(sig, self._handle)
+        threading.Thread(target=self._pump, args=(reader,), daemon=True,
+                         name='worm-signal-wakeup').start()
+        self.installed = True
+
+    def uninstall(self) -> None:
+        if not self.installed or threading.current_thread() is not threading.main_thread():
+            return
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous)
+        signal.set_wakeup_fd(self._old_fd)
+        self._sockets[1].close()
+        self.installed = False
+
+    @staticmethod
+    def _pump(reader: socket.socket) -> None:
+        while True:
+            try:
+                if not reader.recv(64):
+                    return
+            except OSError:
+                return
+            _default.wake_all()
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        _default.try_shutdown()
+        previous = self._previous.get(signum)
+        if signum == signal.SIGINT and callable(previous):
+            previous(signum, frame)
+
+
+signal_bridge = _SignalBridge()
+
+
+def pid() -> int:
+    """This process's id (for names that must be unique per process)."""
+    return os.getpid()

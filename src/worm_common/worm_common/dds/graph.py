@@ -1,0 +1,137 @@
+"""
+The ROS graph over DDS discovery.
+
+Topics and types come from the built-in topics, node names from ``ros_discovery_info``; this
+process's own ``ros_discovery_info`` publisher makes our nodes appear in ``ros2 node list``.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from cyclonedds.builtin import (
+    BuiltinDataReader,
+    BuiltinTopicDcpsPublication,
+    BuiltinTopicDcpsSubscription,
+)
+from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+
+from worm_common.dds.qos import DurabilityPolicy, QoSProfile, to_cyclone
+from worm_common.dds.typesupport import message_class, type_hash
+from worm_common.interfaces import normalize_type_name
+
+
+__all__ = ['Graph', 'NodeEntry']
+
+_INFO_TYPE = 'rmw_dds_common/msg/ParticipantEntitiesInfo'
+_ALIVE = SampleState.Any | ViewState.Any | InstanceState.Alive
+
+
+class NodeEntry:
+    """A node of this process, with the GUIDs of its readers and writers."""
+
+    def __init__(self, namespace: str, name: str) -> None:
+        self.namespace = namespace
+        self.name = name
+        self.readers: list[bytes] = []
+        self.writers: list[bytes] = []
+
+
+def _gid(guid_bytes: bytes) -> Any:
+    gid_cls = message_class('rmw_dds_common/msg/Gid')
+    return gid_cls(data=list(guid_bytes[:16].ljust(16, b'\0')))
+
+
+class Graph:
+    """Discovery data of the participant's domain, and its discovery-info publisher."""
+
+    def __init__(self, participant: DomainParticipant) -> None:
+        self._participant = participant
+        self._lock = threading.Lock()
+        self._nodes: list[NodeEntry] = []
+        self._pubs = BuiltinDataReader(participant, BuiltinTopicDcpsPublication)
+        self._subs = BuiltinDataReader(participant, BuiltinTopicDcpsSubscription)
+        self._pub_alive = ReadCondition(self._pubs, _ALIVE)
+        self._sub_alive = ReadCondition(self._subs, _ALIVE)
+        info_cls = message_class(_INFO_TYPE)
+        profile = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        topic = Topic(participant, 'ros_discovery_info', info_cls)
+        self._info_writer = DataWriter(participant, topic,
+                                       qos=to_cyclone(profile, type_hash(_INFO_TYPE), writer=True))
+        self._info_reader = DataReader(participant, topic, qos=to_cyclone(profile))
+        self._info_cls = info_cls
+        self._remote: dict[bytes, list[tuple[str, str]]] = {}
+
+    # Our own nodes -------------------------------------------------------------------------
+    def add_node(self, entry: NodeEntry) -> None:
+        """Register one of our nodes and publish the new snapshot."""
+        with self._lock:
+            self._nodes.append(entry)
+        self.publish()
+
+    def remove_node(self, entry: NodeEntry) -> None:
+        """Unregister one of our nodes and publish the new snapshot."""
+        with self._lock:
+            if entry in self._nodes:
+                self._nodes.remove(entry)
+        self.publish()
+
+    def publish(self) -> None:
+        """Publish this participant's ParticipantEntitiesInfo (a full snapshot)."""
+        node_cls = message_class('rmw_dds_common/msg/NodeEntitiesInfo')
+        with self._lock:
+            nodes = [node_cls(node_namespace=n.namespace, node_name=n.name,
+                              reader_gid_seq=[_gid(g) for g in n.readers],
+                              writer_gid_seq=[_gid(g) for g in n.writers]) for n in self._nodes]
+        info = self._info_cls(gid=_gid(self._participant.guid.bytes),
+                              node_entities_info_seq=nodes)
+        self._info_writer.write(info)
+
+    # Queries -------------------------------------------------------------------------------
+    def endpoints(self) -> list[tuple[str, str, str, Any]]:
+        """Alive endpoints as (kind 'pub'|'sub', DDS topic name, DDS type name, sample)."""
+        out = []
+        for kind, reader, cond in (('pub', self._pubs, self._pub_alive),
+                                   ('sub', self._subs, self._sub_alive)):
+            for sample in reader.read(N=100000, condition=cond):
+                name = getattr(sample, 'topic_name', None)
+                if name is not None:
+                    out.append((kind, name, sample.type_name, sample))
+        return out
+
+    def topic_names_and_types(self) -> list[tuple[str, list[str]]]:
+        """ROS topics (``rt`` names) with their ROS type names, sorted, as rclpy returns them."""
+        found: dict[str, set[str]] = {}
+        for _kind, name, type_name, _sample in self.endpoints():
+            if not name.startswith('rt/'):
+                continue
+            try:
+                ros_type = normalize_type_name(type_name)
+            except Exception:  # a non-ROS type on a ROS-looking name: list it raw
+                ros_type = type_name
+            found.setdefault(name[2:], set()).add(ros_type)
+        return sorted((name, sorted(types)) for name, types in found.items())
+
+    def count(self, kind: str, fq_name: str) -> int:
+        """Number of alive publishers ('pub') or subscriptions ('sub') on ROS topic fq_name."""
+        wanted = 'rt' + fq_name
+        return sum(1 for k, name, _t, _s in self.endpoints() if k == kind and name == wanted)
+
+    def node_names_and_namespaces(self) -> list[tuple[str, str]]:
+        """Every node announced on ros_discovery_info in the domain, ours included."""
+        for sample in self._info_reader.read(N=100000, condition=ReadCondition(
+                self._info_reader, _ALIVE)):
+            if not hasattr(sample, 'gid'):
+                continue
+            key = bytes(sample.gid.data)
+            self._remote[key] = [(n.node_name, n.node_namespace)
+                                 for n in sample.node_entities_info_seq]
+        names = {pair for nodes in self._remote.values() for pair in nodes}
+        with self._lock:
+            names.update((n.name, n.namespace) for n in self._nodes)
+        return sorted(names)

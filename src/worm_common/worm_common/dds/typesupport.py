@@ -1,0 +1,114 @@
+"""
+Message classes for the DDS backend, generated from the type store's definitions.
+
+Each ROS message becomes a ``cyclonedds`` ``IdlStruct`` dataclass with the DDS type name rmw uses
+(``pkg::msg::dds_::Name_``), final extensibility (XCDR1 on the wire, as rmw_cyclonedds writes),
+keyword fields with ROS defaults and the message's constants as class attributes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import dataclasses
+from functools import cache
+from typing import Any
+
+from cyclonedds.idl import IdlMeta, IdlStruct
+from cyclonedds.idl import types as t
+from rosbags.typesys.base import Nodetype
+
+from worm_common.errors import InterfaceError
+from worm_common.interfaces import dds_type_name, normalize_type_name, typestore
+
+
+__all__ = ['message_class', 'ros_type_name', 'type_hash']
+
+# rosidl maps char to uint8 and byte to octet.
+_BASE: dict[str, Any] = {
+    'bool': bool, 'byte': t.uint8, 'char': t.uint8, 'int8': t.int8, 'uint8': t.uint8,
+    'int16': t.int16, 'uint16': t.uint16, 'int32': t.int32, 'uint32': t.uint32,
+    'int64': t.int64, 'uint64': t.uint64, 'float32': t.float32, 'float64': t.float64,
+    'octet': t.uint8,
+}
+_ZERO: dict[str, Any] = {'bool': False, 'float32': 0.0, 'float64': 0.0, 'string': ''}
+#: Non-zero field defaults of the .msg files we use (rosbags keeps no defaults).
+_DEFAULTS: dict[tuple[str, str], Any] = {('geometry_msgs/msg/Quaternion', 'w'): 1.0}
+
+
+def _base_type(name: str, bound: int) -> Any:
+    if name == 'string':
+        return t.bounded_str[bound] if bound else str
+    if name == 'wstring':
+        raise InterfaceError('wstring fields are not supported by the DDS backend')
+    return _BASE[name]
+
+
+def _element(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
+    """IDL type and default factory of a non-sequence element description."""
+    kind, detail = desc
+    if kind == Nodetype.BASE:
+        name, bound = detail
+        zero = _ZERO.get(name, 0)
+        return _base_type(name, bound), lambda: zero
+    if kind == Nodetype.NAME:
+        cls = message_class(detail)
+        return cls, cls
+    raise InterfaceError(f'unsupported nested field description {desc!r}')
+
+
+def _field(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
+    kind, detail = desc
+    if kind == Nodetype.ARRAY:
+        (sub, length) = detail
+        idl, factory = _element(sub)
+        return t.array[idl, length], lambda: [factory() for _ in range(length)]
+    if kind == Nodetype.SEQUENCE:
+        (sub, bound) = detail
+        idl, _ = _element(sub)
+        return (t.sequence[idl, bound] if bound else t.sequence[idl]), list
+    return _element(desc)
+
+
+@cache
+def message_class(name: str) -> type[IdlStruct]:
+    """The IdlStruct class of ROS message ``name`` (``pkg/msg/Name`` or ``pkg/Name``)."""
+    ros_name = normalize_type_name(name)
+    store = typestore()
+    try:
+        consts, fields = store.fielddefs[ros_name]
+    except KeyError:
+        raise InterfaceError(f'unknown message type {ros_name!r}') from None
+    base = ros_name.rsplit('/', 1)[1]
+    namespace = IdlMeta.__prepare__(base, (IdlStruct,), typename=dds_type_name(ros_name))
+    namespace['__idl_annotations__']['extensibility'] = 'final'
+    for fname, desc in fields:
+        idl, factory = _field(desc)
+        namespace['__annotations__'][fname] = idl
+        default = _DEFAULTS.get((ros_name, fname))
+        if default is not None:
+            namespace[fname] = default
+        elif desc[0] == Nodetype.BASE:
+            namespace[fname] = factory()
+        else:
+            namespace[fname] = dataclasses.field(default_factory=factory)
+    cls = IdlMeta(base, (IdlStruct,), namespace)
+    cls = dataclasses.dataclass(cls)
+    for cname, _ctype, value in consts:
+        setattr(cls, cname, value)
+    cls.__ros_type__ = ros_name  # type: ignore[attr-defined]
+    cls.__module__ = 'worm_common.messages.' + ros_name.split('/')[0]
+    return cls
+
+
+def ros_type_name(cls_or_msg: Any) -> str:
+    """``pkg/msg/Name`` of a generated class or instance."""
+    try:
+        return str(cls_or_msg.__ros_type__)
+    except AttributeError:
+        raise InterfaceError(f'{cls_or_msg!r} is not a message class of this backend') from None
+
+
+@cache
+def type_hash(name: str) -> str:
+    """RIHS01 type hash of ``name`` as rosidl computes it."""
+    return str(typestore().hash_rihs01(normalize_type_name(name)))

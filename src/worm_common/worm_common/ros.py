@@ -1,0 +1,110 @@
+"""
+The node runtime: real rclpy where it imports, else the Cyclone DDS backend with rclpy's API.
+
+Node modules import ROS only through this module (and ``worm_common.messages``)::
+
+    from worm_common import ros
+
+    class Talker(ros.Node): ...
+
+``WORM_RUNTIME=rclpy`` or ``WORM_RUNTIME=dds`` forces a backend; a forced backend that cannot be
+loaded is an error that says why. ``BACKEND`` names the one in use.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+
+from worm_common.errors import RuntimeBackendError
+
+
+__all__ = [
+    'BACKEND', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy', 'ExternalShutdownException',
+    'FloatingPointRange', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
+    'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
+    'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'init', 'ok',
+    'qos_profile_sensor_data', 'qos_profile_system_default', 'select_backend', 'shutdown', 'spin',
+    'spin_once', 'spin_until_future_complete', 'try_shutdown',
+]
+
+def select_backend(env: dict[str, str] | None = None) -> str:
+    """'rclpy' if it imports (or is forced), else 'dds'; a forced backend must load."""
+    env = dict(os.environ) if env is None else env
+    forced = env.get('WORM_RUNTIME', '').strip().lower()
+    if forced not in ('', 'rclpy', 'dds'):
+        raise RuntimeBackendError(f'WORM_RUNTIME={forced!r}: expected rclpy or dds')
+    if forced in ('', 'rclpy'):
+        try:
+            importlib.import_module('rclpy')
+            return 'rclpy'
+        except ImportError as err:
+            if forced == 'rclpy':
+                raise RuntimeBackendError(
+                    f'WORM_RUNTIME=rclpy but rclpy does not import ({err}); source a ROS 2 '
+                    'Jazzy installation (source /opt/ros/jazzy/setup.bash) or unset '
+                    'WORM_RUNTIME to use the built-in DDS backend') from err
+    try:
+        importlib.import_module('cyclonedds')
+    except ImportError as err:
+        raise RuntimeBackendError(
+            f'the DDS backend needs the cyclonedds package ({err}); install it with '
+            "pip install 'cyclonedds>=11.0.1,<12' or use rclpy") from err
+    return 'dds'
+
+
+BACKEND = select_backend()
+
+
+if BACKEND == 'rclpy':
+    from rcl_interfaces.msg import (
+        FloatingPointRange,
+        IntegerRange,
+        ParameterDescriptor,
+        ParameterType,
+        SetParametersResult,
+    )
+    from rclpy import init, ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
+    from rclpy.clock import Clock, ClockType
+    from rclpy.duration import Duration
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import (
+        DurabilityPolicy,
+        HistoryPolicy,
+        qos_profile_sensor_data,
+        qos_profile_system_default,
+        QoSProfile,
+        ReliabilityPolicy,
+    )
+    from rclpy.time import Time
+else:
+    from worm_common.dds import (
+        init,
+        ok,
+        shutdown,
+        spin,
+        spin_once,
+        spin_until_future_complete,
+        try_shutdown,
+    )
+    from worm_common.dds.executor import ExternalShutdownException, SingleThreadedExecutor
+    from worm_common.dds.node import Node
+    from worm_common.dds.parameter import (
+        FloatingPointRange,
+        IntegerRange,
+        Parameter,
+        ParameterDescriptor,
+        ParameterType,
+        SetParametersResult,
+    )
+    from worm_common.dds.qos import (
+        DurabilityPolicy,
+        HistoryPolicy,
+        qos_profile_sensor_data,
+        qos_profile_system_default,
+        QoSProfile,
+        ReliabilityPolicy,
+    )
+    from worm_common.dds.time import Clock, ClockType, Duration, Time

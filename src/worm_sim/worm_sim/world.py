@@ -1,0 +1,246 @@
+"""
+The PyBullet world: one ``BulletClient`` holding the ground, the robot from its URDF and obstacles.
+
+Pure (pybullet + numpy). DIRECT by default, GUI on request. Every accessor returns a copy (tuples
+or fresh arrays) so callers never alias simulator state. Joint order is ``joint_1`` (head end) …
+``joint_5``; link order ``link_1`` (head, ``base_link``) … ``link_6`` (tail).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+import math
+from pathlib import Path
+import tempfile
+from types import TracebackType
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from worm_common.robot import default_robot, RobotParameters, Surface
+from worm_sim.errors import ModelError, SimConfigError
+from worm_sim.scene import Box, FrictionUse, ground_mu, Scene
+from worm_sim.servo import ServoConfig, ServoDriver
+from worm_sim.urdf import RANGE_LINK, robot_urdf
+
+
+__all__ = ['ContactState', 'PhysicsConfig', 'World']
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Solver settings; defaults from the convergence study in docs/sim.md."""
+
+    rate: float = 1000.0
+    solver_iterations: int = 50
+    gui: bool = False
+    #: The robot's friction; PyBullet multiplies it with the ground's μ.
+    robot_friction: float = 1.0
+    #: Collisions between non-adjacent links.
+    self_collision: bool = True
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.rate) and 60.0 <= self.rate <= 20000.0):
+            raise SimConfigError(f'physics rate {self.rate} Hz must be in 60..20000')
+        if not 1 <= self.solver_iterations <= 1000:
+            raise SimConfigError(f'solver_iterations {self.solver_iterations} must be 1..1000')
+        if not (math.isfinite(self.robot_friction) and self.robot_friction > 0):
+            raise SimConfigError(f'robot_friction {self.robot_friction} must be > 0')
+
+    @property
+    def dt(self) -> float:
+        """Physics step [s]."""
+        return 1.0 / self.rate
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """Ground contact per link, head first: touching or not, and normal force [N]."""
+
+    touching: tuple[bool, ...]
+    normal_force: tuple[float, ...]
+
+
+class World:
+    """A ground plane, the robot and a scene in one PyBullet client."""
+
+    def __init__(self, robot: RobotParameters | None = None,
+                 physics: PhysicsConfig | None = None, surface: str | float | Surface = 'wood',
+                 friction: FrictionUse = 'kinetic', scene: Scene | None = None,
+                 servo: ServoConfig | None = None) -> None:
+        """Build the world; ``surface`` is a Table 6.2 preset, a Surface or a μ."""
+        self.robot = robot or default_robot()
+        self.physics = physics or PhysicsConfig()
+        self.scene = scene or Scene()
+        self.ground_mu = ground_mu(surface, friction)
+        self.client = BulletClient(pybullet.GUI if self.physics.gui else pybullet.DIRECT)
+        self._tmp = tempfile.TemporaryDirectory(prefix='worm_sim_')
+        self._steps = 0
+        try:
+            self._build(servo or ServoConfig())
+        except pybullet.error as err:
+            self.close()
+            raise ModelError(f'cannot build the world: {err}') from err
+
+    def _build(self, servo: ServoConfig) -> None:
+        c, ph = self.client, self.physics
+        c.setGravity(0.0, 0.0, -self.robot.gravity)
+        c.setPhysicsEngineParameter(fixedTimeStep=ph.dt, numSolverIterations=ph.solver_iterations,
+                                    numSubSteps=0, enableConeFriction=1,
+                                    deterministicOverlappingPairs=1)
+        self.ground = self._make_ground()
+        urdf = Path(self._tmp.name) / 'worm.urdf'
+        urdf.write_text(robot_urdf(self.robot), encoding='utf-8')
+        flags = pybullet.URDF_USE_INERTIA_FROM_FILE
+        if ph.self_collision:
+            flags |= (pybullet.URDF_USE_SELF_COLLISION
+                      | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT)
+        self.body = c.loadURDF(str(urdf), basePosition=[0, 0, self._rest_height()], flags=flags)
+        info = [c.getJointInfo(self.body, j) for j in range(c.getNumJoints(self.body))]
+        names = [i[1].decode() for i in info]
+        self.joint_indices = tuple(names.index(n) for n in self.robot.joint_names)
+        self.range_link = [i[12].decode() for i in info].index(RANGE_LINK)
+        self._links = (-1, *self.joint_indices)  # link_i+1 is the child of joint_i
+        for link in (-1, *range(len(names))):
+            c.changeDynamics(self.body, link, lateralFriction=ph.robot_friction,
+                             spinningFriction=0.0, rollingFriction=0.0, restitution=0.0)
+        self.obstacles = {box.name: self._make_box(box) for box in self.scene.obstacles}
+        self.servo = ServoDriver(c, self.body, self.joint_indices, ph.dt,
+                                 self.robot.servo.max_speed, self.robot.servo.stall_torque, servo)
+        self.servo.command_positions([0.0] * self.robot.n_joints)
+        self._inertial = c.getDynamicsInfo(self.body, -1)[3:5]
+        self._masses = np.array([c.getDynamicsInfo(self.body, i)[0] for i in self._links])
+
+    def _rest_height(self) -> float:
+        return max(link.size[2] for link in self.robot.links) / 2
+
+    def _make_ground(self) -> int:
+        c = self.client
+        shape = c.createCollisionShape(pybullet.GEOM_PLANE)
+        visual = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=[5, 5, 0.0005],
+                                     visualFramePosition=[0, 0, -0.0005],
+                                     rgbaColor=[0.75, 0.65, 0.5, 1])
+        ground = c.createMultiBody(0, shape, visual)
+        c.changeDynamics(ground, -1, lateralFriction=self.ground_mu, restitution=0.0,
+                         spinningFriction=0.0, rollingFriction=0.0)
+        return int(ground)
+
+    def _make_box(self, box: Box) -> int:
+        c = self.client
+        half = [s / 2 for s in box.size]
+        shape = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+        visual = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=box.rgba)
+        body = c.createMultiBody(box.mass, shape, visual, basePosition=box.position,
+                                 baseOrientation=c.getQuaternionFromEuler([0, 0, box.yaw]))
+        c.changeDynamics(body, -1, lateralFriction=box.mu)
+        return int(body)
+
+    # -- time ---------------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Physics step [s]."""
+        return self.physics.dt
+
+    @property
+    def time(self) -> float:
+        """Simulated time since construction or reset [s]."""
+        return self._steps * self.physics.dt
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps."""
+        for _ in range(n):
+            self.servo.before_step()
+            self.client.stepSimulation()
+        self._steps += n
+
+    def reset(self, positions: Sequence[float] | None = None) -> None:
+        """Put the robot back at the origin, lying flat, joints at ``positions`` (default 0)."""
+        q = [0.0] * self.robot.n_joints if positions is None else [float(v) for v in positions]
+        self.client.resetBasePositionAndOrientation(
+            self.body, [0, 0, self._rest_height()], [0, 0, 0, 1])
+        self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+        for j, qj in zip(self.joint_indices, q, strict=True):
+            self.client.resetJointState(self.body, j, qj, 0.0)
+        self.servo.command_positions(q)
+        self._steps = 0
+
+    # -- joints -------------------------------------------------------------------------------
+    def joint_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions [rad], velocities [rad/s] and applied motor torques [N·m] of the joints."""
+        states = self.client.getJointStates(self.body, self.joint_indices)
+        arr = np.array([(s[0], s[1], s[3]) for s in states], dtype=float)
+        return arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy()
+
+    def joint_positions(self) -> np.ndarray:
+        """Joint positions [rad], head end first."""
+        return self.joint_states()[0]
+
+    def joint_velocities(self) -> np.ndarray:
+        """Joint velocities [rad/s], head end first."""
+        return self.joint_states()[1]
+
+    # -- body ---------------------------------------------------------------------------------
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Position and quaternion (x, y, z, w) of ``base_link``'s frame (head tip) in world."""
+        c = self.client
+        com_pos, com_orn = c.getBasePositionAndOrientation(self.body)
+        inv_pos, inv_orn = c.invertTransform(*self._inertial)
+        pos, orn = c.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
+        return np.array(pos), np.array(orn)
+
+    def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
+        """Velocity of ``base_link``'s origin and angular velocity in world [m/s, rad/s]."""
+        lin, ang = self.client.getBaseVelocity(self.body)
+        com = np.array(self.client.getBasePositionAndOrientation(self.body)[0])
+        w = np.array(ang)
+        return np.array(lin) + np.cross(w, self.base_pose()[0] - com), w
+
+    def link_frames(self) -> np.ndarray:
+        """World positions (6 × 3) of the links' frame origins (head tip, then joint axes)."""
+        states = self.client.getLinkStates(self.body, self.joint_indices,
+                                           computeForwardKinematics=1)
+        return np.vstack([self.base_pose()[0], [s[4] for s in states]])
+
+    def head_position(self) -> np.ndarray:
+        """World position of the head tip (``base_link``'s origin)."""
+        return self.base_pose()[0]
+
+    def tail_position(self) -> np.ndarray:
+        """World position of the tail end: ``link_6``'s frame shifted by −l along its x."""
+        s = self.client.getLinkState(self.body, self.joint_indices[-1], computeForwardKinematics=1)
+        rot = np.array(self.client.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+        return np.array(s[4]) + rot @ np.array([-self.robot.pitch, 0.0, 0.0])
+
+    def centre_of_mass(self) -> np.ndarray:
+        """World position of the robot's centre of mass."""
+        base = self.client.getBasePositionAndOrientation(self.body)[0]
+        states = self.client.getLinkStates(self.body, self.joint_indices)
+        coms = np.vstack([base, [s[0] for s in states]])
+        return (self._masses @ coms) / self._masses.sum()
+
+    def contacts(self) -> ContactState:
+        """Which links touch the ground, and the normal force on each [N]."""
+        force = [0.0] * len(self._links)
+        for point in self.client.getContactPoints(bodyA=self.body, bodyB=self.ground):
+            link = point[3]
+            if link in self._links:
+                force[self._links.index(link)] += point[9]
+        return ContactState(tuple(f > 0.0 for f in force), tuple(force))
+
+    # -- lifetime -----------------------------------------------------------------------------
+    def close(self) -> None:
+        """Disconnect the client and remove the temporary URDF."""
+        try:
+            self.client.disconnect()
+        except pybullet.error:
+            pass
+        self._tmp.cleanup()
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()

@@ -1,0 +1,48 @@
+"""
+System-test fixtures: processes started with their own ROS domain and loopback-only DDS.
+
+``ros_env`` gives each test a fresh ``ROS_DOMAIN_ID`` and a Cyclone DDS discovery tag, limited to
+the loopback interface; ``procs`` starts processes in that environment, reads their output in the
+background, lets a test wait for a line with a timeout, stops them at the end and prints each
+process's output when the test fails.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from pathlib import Path
+import sys
+
+import pytest
+
+from tests.support import ProcessGroup, ros_environment
+
+
+ROOT = Path(__file__).resolve().parent.parent
+_domains = itertools.count(int(os.environ.get('WORM_TEST_DOMAIN_BASE', '20')) + os.getpid() % 40)
+
+
+@pytest.fixture
+def ros_env(tmp_path: Path) -> dict[str, str]:
+    """Environment for one test: unique domain, loopback only, its own discovery tag."""
+    return ros_environment(next(_domains) % 100 + 1, tmp_path)
+
+
+@pytest.fixture
+def procs(request: pytest.FixtureRequest, ros_env: dict[str, str]):
+    """Start processes in ``ros_env``; they are stopped (and their output shown) afterwards."""
+    group = ProcessGroup(ros_env)
+    yield group
+    failed = getattr(request.node, 'rep_call', None)
+    group.stop_all()
+    if failed is not None and failed.failed:
+        sys.stderr.write(group.report())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):  # type: ignore[type-arg]
+    outcome = yield
+    report = outcome.get_result()
+    if report.when == 'call':
+        item.rep_call = report  # type: ignore[attr-defined]

@@ -17,6 +17,8 @@ lower-triangular matrix of ones. Every function broadcasts over leading axes of 
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from worm_control.dynamics.chain import ChainParameters
@@ -27,14 +29,24 @@ __all__ = ['coefficients', 'coriolis', 'coriolis_matrix', 'energy', 'gravity_vec
            'tip_generalized_force', 'to_absolute', 'torque_map']
 
 
+@lru_cache(maxsize=32)
 def coefficients(chain: ChainParameters) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, b)``: the constant N×N inertia coefficients and N gravity coefficients."""
+    """``(A, b)``: the constant N×N inertia coefficients and N gravity coefficients (read-only)."""
     m, length, c, _ = chain.arrays()
     n = chain.n
     lever = np.tril(np.broadcast_to(length, (n, n)), k=-1) + np.diag(c)   # lever[p, k] = a_pk
     a = np.einsum('p,pk,pj->kj', m, lever, lever)
     b = m @ lever
+    a.flags.writeable = False
+    b.flags.writeable = False
     return a, b
+
+
+@lru_cache(maxsize=32)
+def _inertia(chain: ChainParameters) -> np.ndarray:
+    out = np.diag(chain.arrays()[3])
+    out.flags.writeable = False
+    return out
 
 
 def mass_matrix(chain: ChainParameters, phi: np.ndarray) -> np.ndarray:
@@ -42,7 +54,7 @@ def mass_matrix(chain: ChainParameters, phi: np.ndarray) -> np.ndarray:
     a, _ = coefficients(chain)
     phi = np.asarray(phi, float)
     diff = phi[..., :, None] - phi[..., None, :]
-    return a * np.cos(diff) + np.diag(chain.arrays()[3])
+    return a * np.cos(diff) + _inertia(chain)
 
 
 def coriolis(chain: ChainParameters, phi: np.ndarray) -> np.ndarray:
@@ -68,9 +80,12 @@ def torque_map(n: int) -> np.ndarray:
     return np.eye(n) - np.eye(n, k=1)
 
 
+@lru_cache(maxsize=32)
 def selector(n: int) -> np.ndarray:
-    """S with φ = base + S q (lower-triangular ones); D = S⁻ᵀ."""
-    return np.tril(np.ones((n, n)))
+    """S with φ = base + S q (lower-triangular ones, read-only); D = S⁻ᵀ."""
+    out = np.tril(np.ones((n, n)))
+    out.flags.writeable = False
+    return out
 
 
 def to_absolute(q: np.ndarray, base_pitch: float = 0.0) -> np.ndarray:

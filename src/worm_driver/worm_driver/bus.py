@@ -45,6 +45,14 @@ from worm_driver.protocol import (
 from worm_driver.reader import FrameKind, FrameReader
 
 
+try:
+    from termios import error as _TermiosError  # noqa: N812
+except ImportError:  # not POSIX
+    _TermiosError = OSError
+
+#: What a failing port raises: pyserial's SerialException is an OSError, tcflush termios.error.
+_PORT_ERRORS = (OSError, _TermiosError)
+
 __all__ = ['Bus', 'BusCounters', 'BusSettings', 'Collected', 'EchoMode', 'Transport']
 
 
@@ -278,7 +286,7 @@ class Bus:
         try:
             if reset is not None:
                 reset()
-        except OSError as err:
+        except _PORT_ERRORS as err:
             self.counters.port_errors += 1
             raise PortError(f'flushing the port input failed: {err}') from err
 
@@ -286,7 +294,7 @@ class Bus:
         self._sent.append(request)
         try:
             self.transport.write(request)
-        except OSError as err:
+        except _PORT_ERRORS as err:
             self.counters.port_errors += 1
             raise PortError(f'writing {request.hex(" ")} failed: {err}') from err
 
@@ -296,6 +304,6 @@ class Bus:
                 self.transport.timeout = timeout
                 self._timeout_set = timeout
             return bytes(self.transport.read(size))
-        except OSError as err:
+        except _PORT_ERRORS as err:
             self.counters.port_errors += 1
             raise PortError(f'reading the port failed: {err}') from err

@@ -1,0 +1,147 @@
+"""
+Health rules of the bus and its servos, as pure functions (the diagnostic_updater pattern).
+
+Each rule takes a status snapshot and thresholds and returns a :class:`Health`: a level (the
+``diagnostic_msgs/DiagnosticStatus`` levels OK, WARN, ERROR, STALE), a message and key/values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+
+__all__ = ['BusStatus', 'Health', 'HealthLimits', 'Level', 'ServoStatus', 'bus_health',
+           'servo_health']
+
+
+class Level(IntEnum):
+    """diagnostic_msgs/DiagnosticStatus levels."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+@dataclass(frozen=True)
+class Health:
+    """One diagnostic status: name, level, message and key/values."""
+
+    name: str
+    level: Level
+    message: str
+    values: tuple[tuple[str, str], ...] = ()
+
+    def as_dict(self) -> dict[str, str]:
+        """The key/values as a dict."""
+        return dict(self.values)
+
+
+@dataclass(frozen=True)
+class HealthLimits:
+    """Thresholds: temperature [°C], voltage [V], staleness [s]."""
+
+    temperature_warn: float
+    temperature_error: float
+    voltage_min: float
+    voltage_max: float
+    voltage_warn_margin: float
+    stale_after: float
+
+
+@dataclass(frozen=True)
+class ServoStatus:
+    """What the driver knows of one servo (a snapshot)."""
+
+    servo_id: int
+    joint: str
+    position: int | None = None
+    temperature: float | None = None
+    voltage: float | None = None
+    loaded: bool | None = None
+    #: Clock time of the last valid reply.
+    last_reply: float | None = None
+    #: Clock time of the last telemetry (temperature, voltage, load) read.
+    last_telemetry: float | None = None
+    consecutive_failures: int = 0
+    failures: int = 0
+    missing: bool = False
+    #: Unloaded by the driver for a temperature or voltage fault.
+    safe: bool = False
+    last_error: str = ''
+
+
+@dataclass(frozen=True)
+class BusStatus:
+    """What the driver knows of the bus (a snapshot)."""
+
+    port: str
+    state: str
+    connected: bool
+    reconnects: int = 0
+    #: Failed transactions over all transactions since the previous report (0..1).
+    failure_ratio: float = 0.0
+    last_error: str = ''
+    counters: tuple[tuple[str, int], ...] = ()
+
+
+def _fmt(value: object) -> str:
+    if value is None:
+        return 'unknown'
+    if isinstance(value, float):
+        return f'{value:.3f}'
+    return str(value)
+
+
+def servo_health(status: ServoStatus, limits: HealthLimits, now: float) -> Health:
+    """Level by thresholds: missing or out-of-range ERROR, near limits WARN, old data STALE."""
+    values = tuple((k, _fmt(getattr(status, k))) for k in (
+        'position', 'temperature', 'voltage', 'loaded', 'consecutive_failures', 'failures',
+        'missing', 'safe', 'last_error'))
+    name = f'bus: servo {status.servo_id} ({status.joint})'
+    problems: list[tuple[Level, str]] = []
+    if status.missing:
+        problems.append((Level.ERROR, f'not answering ({status.consecutive_failures} failed '
+                                      'reads in a row)'))
+    t, v = status.temperature, status.voltage
+    if t is not None and t >= limits.temperature_error:
+        problems.append((Level.ERROR, f'temperature {t:.0f} °C >= {limits.temperature_error:.0f}'))
+    elif t is not None and t >= limits.temperature_warn:
+        problems.append((Level.WARN, f'temperature {t:.0f} °C >= {limits.temperature_warn:.0f}'))
+    if v is not None and not limits.voltage_min <= v <= limits.voltage_max:
+        problems.append((Level.ERROR, f'voltage {v:.2f} V outside '
+                                      f'[{limits.voltage_min:.2f}, {limits.voltage_max:.2f}] V'))
+    elif v is not None and v < limits.voltage_min + limits.voltage_warn_margin:
+        problems.append((Level.WARN, f'voltage {v:.2f} V is low'))
+    if status.safe:
+        problems.append((Level.ERROR, 'unloaded for safety'))
+    if status.consecutive_failures and not status.missing:
+        problems.append((Level.WARN, f'{status.consecutive_failures} failed read(s) in a row'))
+    if not problems and (status.last_reply is None
+                         or now - status.last_reply > limits.stale_after):
+        age = 'never' if status.last_reply is None else f'{now - status.last_reply:.1f} s ago'
+        problems.append((Level.STALE, f'last reply {age}'))
+    if not problems:
+        return Health(name, Level.OK, 'OK', values)
+    level = max(p[0] for p in problems if p[0] is not Level.STALE) if any(
+        p[0] is not Level.STALE for p in problems) else Level.STALE
+    return Health(name, level, '; '.join(p[1] for p in problems), values)
+
+
+def bus_health(status: BusStatus) -> Health:
+    """Disconnected ERROR; watchdog, reconnects or >5 % failed transactions WARN."""
+    values = (('port', status.port), ('state', status.state),
+              ('reconnects', str(status.reconnects)),
+              ('failure_ratio', f'{status.failure_ratio:.3f}'),
+              ('last_error', status.last_error)) + tuple(
+                  (k, str(v)) for k, v in status.counters)
+    if not status.connected:
+        return Health('bus', Level.ERROR, f'port {status.port} unavailable: '
+                                          f'{status.last_error or "not connected"}', values)
+    if status.state == 'watchdog':
+        return Health('bus', Level.WARN, 'no joint command within the watchdog timeout', values)
+    if status.failure_ratio > 0.05:
+        return Health('bus', Level.WARN,
+                      f'{status.failure_ratio:.0%} of transactions failed', values)
+    return Health('bus', Level.OK, f'{status.state}', values)

@@ -87,7 +87,8 @@ class BagRecorder:
         self.chunk_bytes = chunk_bytes
         self._clock = clock
         self._lock = threading.Lock()
-        self._writer = DurableWriter(self.path, storage, fsync=fsync)
+        self._fsync = fsync
+        self._writer: DurableWriter | None = None
         self._topics: dict[str, Connection] = {}
         self._state = 'new'
         self._error = ''
@@ -100,6 +101,7 @@ class BagRecorder:
             if self._state != 'new':
                 raise BagClosedError(f'bag {self.path} was already opened')
             try:
+                self._writer = DurableWriter(self.path, self.storage, fsync=self._fsync)
                 self._writer.open()
             except _IO_ERRORS as err:
                 raise BagWriteError(f'cannot create bag {self.path}: {err}', str(self.path)) \
@@ -134,7 +136,7 @@ class BagRecorder:
                 raise BagTopicError(f'topic {name}: type {msgtype} is not in the type store '
                                     '(Jazzy + worm_msgs) and no definition was given')
             try:
-                conn = self._writer.add_connection(
+                conn = self._w.add_connection(
                     name, msgtype, typestore=store, msgdef=msgdef, rihs01=type_hash,
                     offered_qos_profiles=[q.to_rosbags() for q in offered_qos])
             except WriterError as err:
@@ -150,12 +152,12 @@ class BagRecorder:
                 raise BagTopicError(f'topic {topic} was not added; known: '
                                     f'{", ".join(sorted(self._topics)) or "none"}')
             try:
-                self._writer.write(conn, int(receive_time_ns), data)
+                self._w.write(conn, int(receive_time_ns), data)
             except _IO_ERRORS as err:
                 self._fail_locked(err)
                 raise BagWriteError(self._error, str(self.path)) from err
             if (self._clock() - self._last_flush >= self.flush_period
-                    or self._writer.pending_bytes() >= self.chunk_bytes):
+                    or self._w.pending_bytes() >= self.chunk_bytes):
                 self._flush_locked()
 
     def flush(self) -> None:
@@ -174,6 +176,8 @@ class BagRecorder:
         """Counts per topic, size and duration so far."""
         with self._lock:
             w = self._writer
+            if w is None:
+                return RecorderStats(str(self.path), self.storage, closed=self._state == 'closed')
             counts = {c.topic: w.counts.get(c.id, 0) for c in self._topics.values()}
             total = sum(counts.values())
             span = (w.max_timestamp - w.min_timestamp) / 1e9 if total else 0.0
@@ -186,15 +190,15 @@ class BagRecorder:
         with self._lock:
             if self._state == 'open':
                 try:
-                    self._writer.close()
-                    self._durable = sum(self._writer.counts.values())
+                    self._w.close()
+                    self._durable = sum(self._w.counts.values())
                 except _IO_ERRORS as err:
                     self._fail_locked(err)
                     self._state = 'closed'
                     raise BagWriteError(self._error, str(self.path)) from err
                 self._state = 'closed'
             elif self._state == 'failed':
-                self._writer.abort()
+                self._w.abort()
                 self._state = 'closed'
             elif self._state == 'new':
                 self._state = 'closed'
@@ -206,6 +210,11 @@ class BagRecorder:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    @property
+    def _w(self) -> DurableWriter:
+        assert self._writer is not None, 'recorder used before open'
+        return self._writer
+
     def _check_open(self) -> None:
         if self._state == 'failed':
             raise BagWriteError(f'recording to {self.path} stopped after: {self._error}',
@@ -215,11 +224,11 @@ class BagRecorder:
 
     def _flush_locked(self) -> None:
         try:
-            self._writer.flush()
+            self._w.flush()
         except _IO_ERRORS as err:
             self._fail_locked(err)
             raise BagWriteError(self._error, str(self.path)) from err
-        self._durable = sum(self._writer.counts.values())
+        self._durable = sum(self._w.counts.values())
         self._last_flush = self._clock()
 
     def _fail_locked(self, err: BaseException) -> None:
@@ -227,7 +236,7 @@ class BagRecorder:
                        f'{self._durable} messages of the last flush')
         self._state = 'failed'
         try:
-            self._writer.restore()
+            self._w.restore()
         except _IO_ERRORS:
             pass
 

@@ -35,6 +35,7 @@ setup(
         'console_scripts': [
         ],
         'worm.verbs': [
+            'gait = worm_gait.verbs.gait:register',
         ],
     },
 )

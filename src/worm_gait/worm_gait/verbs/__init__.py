@@ -1,0 +1,1 @@
+"""``worm`` verbs of worm_gait."""

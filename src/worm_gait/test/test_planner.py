@@ -1,5 +1,7 @@
 import math
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 
@@ -254,3 +256,28 @@ def test_step_refuses_negative_dt() -> None:
 def test_planner_refuses_bad_stop_time() -> None:
     with pytest.raises(GaitParameterError, match='stop_time 0.0 s'):
         GaitPlanner(ROBOT, stop_time=0.0)
+
+
+commands = st.sampled_from([
+    GaitRequest(Action.START, 0.02, 0.5, 0), GaitRequest(Action.START, 0.05, 0.8, 1),
+    GaitRequest(Action.START, 0.01, 0.4, 2, Direction.TAIL_FORWARD, 0.1),
+    GaitRequest(Action.STOP), GaitRequest(Action.PAUSE), GaitRequest(Action.RESUME),
+    GaitRequest(Action.START, math.nan, 0.5)])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(commands, st.integers(0, 120), st.floats(0.0, 0.2)), max_size=8))
+def test_no_command_sequence_makes_the_setpoint_jump(script) -> None:
+    planner = GaitPlanner(ROBOT)
+    previous = np.array(planner.setpoint().positions)
+    for request, steps, reading in script:
+        planner.command(request)
+        planner.update_range(reading)
+        for _ in range(steps):
+            sp = planner.step(DT)
+            q = np.array(sp.positions)
+            assert np.abs(q - previous).max() <= ROBOT.servo.max_speed * DT * (1 + 1e-6)
+            assert np.abs(sp.velocities).max() <= ROBOT.servo.max_speed * (1 + 1e-6)
+            previous = q
+    if planner.status().state is PlannerState.IDLE:
+        assert planner.setpoint().positions == (0.0,) * 5

@@ -5,12 +5,13 @@ import threading
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
-from worm_common.interfaces import typestore
 from worm_bag.errors import BagClosedError, BagTopicError, BagWriteError
 from worm_bag.qos import DEFAULT_QOS, QosProfile, SENSOR_DATA_QOS
 from worm_bag.recorder import BagRecorder, format_progress
 from worm_bag.samples import PUBLISHED_TYPES, random_cdr
 import yaml
+
+from worm_common.interfaces import typestore
 
 
 STORAGES = ['mcap', 'sqlite3']
@@ -188,16 +189,19 @@ def test_flush_happens_when_the_injected_clock_passes_the_period(tmp_path, stora
         assert metadata(tmp_path / 'bag')['message_count'] == 6
 
 
-def test_concurrent_writers_lose_nothing(tmp_path):
+@pytest.mark.parametrize('storage', STORAGES)
+def test_concurrent_writers_lose_nothing(tmp_path, storage):
     bag = tmp_path / 'bag'
     raw = random_cdr('sensor_msgs/msg/JointState', np.random.default_rng(3))
-    with BagRecorder(bag, 'mcap', chunk_bytes=20_000) as rec:
+    clock = FakeClock()
+    with BagRecorder(bag, storage, chunk_bytes=20_000, clock=clock) as rec:
         for k in range(4):
             rec.add_topic(f'/t{k}', 'sensor_msgs/msg/JointState')
 
         def pump(k: int) -> None:
             for i in range(500):
                 rec.write(f'/t{k}', raw, i * 1000 + k)
+                clock.now += 0.01  # flushes from every thread, too
 
         threads = [threading.Thread(target=pump, args=(k,)) for k in range(4)]
         for t in threads:

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 from rosbags.typesys.store import Typestore
+
 from worm_common.interfaces import typestore, WORM_MSGS
 
 

@@ -21,10 +21,11 @@ from __future__ import annotations
 from io import BytesIO
 import os
 from pathlib import Path
+import sqlite3
 from typing import Any, cast
 
 from rosbags.interfaces import Connection, ConnectionExtRosbag2
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionMode, StoragePlugin, Writer, WriterError
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.rosbag2.storage_mcap import (
     Channel,
@@ -85,7 +86,7 @@ class StagedFile:
 
     def commit(self, fsync: bool) -> None:
         """Write the staged bytes at their position, cut the file there, optionally fsync."""
-        view = memoryview(self._buf)
+        view = memoryview(bytes(self._buf))  # a copy: the buffer stays resizable on error
         offset = self._base
         while view:
             n = os.pwrite(self._fd, view, offset)
@@ -192,6 +193,16 @@ class DurableSqlite3Writer(Sqlite3Writer):
     """rosbags' sqlite3 writer that commits in ``flush``."""
 
     fsync = False
+
+    def __init__(self, path: Path, compression: Any) -> None:
+        # rosbags' constructor, with the connection usable from every thread: the recorder
+        # serialises all calls with its lock.
+        if compression == CompressionMode.STORAGE:
+            raise WriterError('SQLITE3 writer does not support storage-side compression.')
+        self.path = path / f'{path.name}.db3'
+        self.conn = sqlite3.connect(f'file:{self.path}', uri=True, check_same_thread=False)
+        self.conn.executescript(self.SQLITE_SCHEMA)
+        self.cursor = self.conn.cursor()
 
     def pending_bytes(self) -> int:
         """Unknown for sqlite3 (the database buffers); 0."""

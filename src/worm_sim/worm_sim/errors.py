@@ -3,7 +3,7 @@
 from worm_common.errors import WormError
 
 
-__all__ = ['SimError', 'SimConfigError', 'SceneError', 'ModelError', 'ModeError']
+__all__ = ['CommandError', 'ModeError', 'ModelError', 'SceneError', 'SimConfigError', 'SimError']
 
 
 class SimError(WormError):
@@ -24,3 +24,7 @@ class ModelError(SimError):
 
 class ModeError(SimError):
     """An operation was requested that the twin core's current mode does not offer."""
+
+
+class CommandError(SimError, ValueError):
+    """A joint command or measurement has the wrong length or non-finite values."""

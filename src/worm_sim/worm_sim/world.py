@@ -34,7 +34,7 @@ class PhysicsConfig:
     """Solver settings; defaults from the convergence study in docs/sim.md."""
 
     rate: float = 1000.0
-    solver_iterations: int = 50
+    solver_iterations: int = 200
     gui: bool = False
     #: The robot's friction; PyBullet multiplies it with the ground's μ.
     robot_friction: float = 1.0

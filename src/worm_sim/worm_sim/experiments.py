@@ -1,0 +1,121 @@
+"""
+The thesis' locomotion experiments in the PyBullet world (Tables 6.1 and 6.2) and the solver study.
+
+A run plays the gait from worm_gait (home → A → B → home, cubic transitions) through the servo
+model at the physics rate and records, at the end of every cycle, the x of the head tip, the
+tail end and the centre of mass. All lengths in m; the tables print cm like the thesis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from worm_common.robot import default_robot, RobotParameters, Surface
+from worm_gait.cycle import plan_cycle
+from worm_gait.gaits import shift_extension
+from worm_sim.scene import FrictionUse
+from worm_sim.world import PhysicsConfig, World
+
+
+__all__ = ['GaitRun', 'ISAAC_TABLE_6_1', 'THESIS_TABLE_6_2', 'convergence_study',
+           'kinematic_bound', 'run_gait']
+
+#: Table 6.1 (Isaac Sim, thesis): η desired [cm] → η actual [cm].
+ISAAC_TABLE_6_1: dict[float, float] = {
+    0.2: 0.219, 0.8: 0.786, 1.0: 1.008, 2.0: 1.977, 3.0: 3.087, 4.0: 4.000, 5.0: 5.005,
+    10.0: 10.142, 12.0: 11.989, 15.0: 15.016, 20.0: 20.314}
+#: Table 6.2 (η = 2 cm): surface → (Isaac Sim actual, real actual) [cm].
+THESIS_TABLE_6_2: dict[str, tuple[float, float]] = {
+    'wood': (1.6, 4.0), 'paper': (2.4, 9.0), 'rugged_fabric': (2.33, 5.0),
+    'smooth_fabric': (2.35, 3.7)}
+
+
+@dataclass(frozen=True)
+class GaitRun:
+    """Per-cycle x displacement [m] of head, tail and centre of mass; or why it did not run."""
+
+    step: float
+    theta: float
+    head: tuple[float, ...]
+    tail: tuple[float, ...]
+    centre: tuple[float, ...]
+    peak_torque: float
+    peak_tracking_error: float
+    success: bool
+    reason: str = ''
+
+    @property
+    def mean_head(self) -> float:
+        """Mean head displacement per cycle [m] (nan without cycles)."""
+        return float(np.mean(self.head)) if self.head else math.nan
+
+
+def kinematic_bound(step: float, pitch: float) -> float:
+    """η plus the A → B extension [m]: the most a rigid chain on two anchors moves per cycle."""
+    theta = math.acos(1.0 - step / (2.0 * pitch))
+    return step + shift_extension(theta, pitch)
+
+
+def run_gait(step: float, surface: str | float | Surface = 'wood', cycles: int = 5,
+             phase_time: float = 1.0, physics: PhysicsConfig | None = None,
+             friction: FrictionUse = 'kinetic', robot: RobotParameters | None = None,
+             settle: float = 0.2) -> GaitRun:
+    """Play ``cycles`` head-forward cycles of step ``step`` [m] and measure them."""
+    robot = robot or default_robot()
+    plan = plan_cycle(step, phase_time, robot)
+    if not plan.success or plan.trajectory is None:
+        return GaitRun(step, math.nan, (), (), (), 0.0, 0.0, False, plan.reason)
+    traj = plan.trajectory
+    with World(robot, physics, surface, friction) as world:
+        rate = world.physics.rate
+        world.step(int(round(settle * rate)))
+        n = int(round(traj.duration * rate))
+        marks = [_marks(world)]
+        peak_tau = peak_err = 0.0
+        for _ in range(cycles):
+            for k in range(1, n + 1):
+                q, _, _ = traj.sample(k / rate)
+                world.servo.command_positions(q)
+                world.step()
+                pos, _, tau = world.joint_states()
+                peak_tau = max(peak_tau, float(np.max(np.abs(tau))))
+                peak_err = max(peak_err, float(np.max(np.abs(pos - q))))
+            marks.append(_marks(world))
+    d = np.diff(np.array(marks), axis=0)
+    return GaitRun(step, plan.hump_angle, tuple(d[:, 0]), tuple(d[:, 1]), tuple(d[:, 2]),
+                   peak_tau, peak_err, True)
+
+
+def _marks(world: World) -> tuple[float, float, float]:
+    return (float(world.head_position()[0]), float(world.tail_position()[0]),
+            float(world.centre_of_mass()[0]))
+
+
+@dataclass(frozen=True)
+class ConvergenceRow:
+    """One solver setting: mean head displacement per cycle [m] per surface, step cost [s]."""
+
+    rate: float
+    iterations: int
+    displacement: dict[str, float]
+    step_cost: float
+
+
+def convergence_study(settings: list[tuple[float, int]], surfaces: tuple[str, ...] = (
+        'wood', 'smooth_fabric'), step: float = 0.02, cycles: int = 2) -> list[ConvergenceRow]:
+    """Run the gait at every (rate, iterations) on ``surfaces``; cost is wall time per step."""
+    import time
+    rows = []
+    for rate, iters in settings:
+        physics = PhysicsConfig(rate=rate, solver_iterations=iters)
+        out, cost = {}, 0.0
+        for name in surfaces:
+            t0 = time.perf_counter()
+            run = run_gait(step, name, cycles, physics=physics)
+            cost += (time.perf_counter() - t0) / (cycles * 3.0 * rate + 0.2 * rate)
+            out[name] = run.mean_head
+        rows.append(ConvergenceRow(rate, iters, out, cost / len(surfaces)))
+    return rows

@@ -1,0 +1,196 @@
+"""
+The twin node's pure core: an explicit step API for the modes ``sim``, ``shadow`` and ``twin``.
+
+- ``sim``: :meth:`TwinCore.command` (positions, or efforts in torque control) moves the robot;
+  :meth:`TwinCore.advance` returns joint states, odometry and range.
+- ``shadow``: :meth:`TwinCore.follow` gives measured joint states; the sim joints are driven to
+  them (extrapolated with the measured velocity between samples) and the physics estimates the
+  body's motion and the range.
+- ``twin``: runs the same commands as the hardware; :meth:`TwinCore.measure` compares the
+  measured joint positions with the twin's and updates the divergence report.
+
+Odometry is the pose of ``base_link`` in ``odom`` (the world frame, in which the robot starts at
+the origin) and its twist expressed in ``base_link``, as nav_msgs/Odometry specifies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from types import TracebackType
+from typing import Sequence
+
+import numpy as np
+
+from worm_common.robot import default_robot, RobotParameters
+from worm_sim.config import ControlKind, TwinConfig, TwinMode
+from worm_sim.divergence import DivergenceMonitor, DivergenceReport
+from worm_sim.errors import CommandError, ModeError
+from worm_sim.sensor import RangeReading, RangeSensor
+from worm_sim.world import ContactState, World
+
+
+__all__ = ['JointStateOut', 'Odometry', 'TwinCore', 'TwinOutput']
+
+#: Shadow mode extrapolates a measurement with its velocity for at most this long [s].
+SHADOW_HOLD = 0.1
+
+
+@dataclass(frozen=True)
+class JointStateOut:
+    """sensor_msgs/JointState content: names, positions [rad], velocities, efforts [N·m]."""
+
+    name: tuple[str, ...]
+    position: tuple[float, ...]
+    velocity: tuple[float, ...]
+    effort: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """Pose of base_link in odom (quaternion x, y, z, w) and its twist in base_link."""
+
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
+    linear: tuple[float, float, float]
+    angular: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class TwinOutput:
+    """What the node publishes after an advance; ``range`` is None when no reading was due."""
+
+    stamp: float
+    joints: JointStateOut
+    odometry: Odometry
+    contacts: ContactState
+    range: RangeReading | None
+    divergence: DivergenceReport | None
+
+
+def _vector(values: Sequence[float], n: int, what: str) -> np.ndarray:
+    arr = np.asarray(values, dtype=float).reshape(-1)
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise CommandError(f'{what} needs {n} finite values, got {list(np.ravel(values))}')
+    return arr
+
+
+class TwinCore:
+    """One world, one sensor and the mode's bookkeeping; time advances only in :meth:`advance`."""
+
+    def __init__(self, config: TwinConfig | None = None,
+                 robot: RobotParameters | None = None) -> None:
+        """Build the world for ``config`` (default: mode sim on wood)."""
+        self.config = cfg = config or TwinConfig()
+        self.robot = robot or default_robot()
+        self.world = World(self.robot, cfg.physics, cfg.surface, cfg.friction,  # type: ignore[arg-type]
+                           cfg.scene, cfg.servo)
+        self.sensor = RangeSensor(self.world, cfg.sensor, seed=cfg.seed)
+        self.divergence = DivergenceMonitor(self.robot.n_joints, cfg.divergence_window,
+                                            cfg.divergence_threshold)
+        self._n = self.robot.n_joints
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        self._next_range = 0.0
+        self._follow: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._report: DivergenceReport | None = None
+
+    @property
+    def mode(self) -> TwinMode:
+        """The configured mode."""
+        return self.config.mode
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self.world.time
+
+    def reset(self, positions: Sequence[float] | None = None) -> None:
+        """Back to the origin at ``positions`` (default home); forget measurements."""
+        self.world.reset(None if positions is None else _vector(positions, self._n, 'reset'))
+        self.divergence.reset()
+        self._reset_state()
+
+    def command(self, positions: Sequence[float] | None = None,
+                efforts: Sequence[float] | None = None) -> None:
+        """Modes sim and twin: position targets [rad] (servo) or joint torques [N·m] (torque)."""
+        if self.mode is TwinMode.SHADOW:
+            raise ModeError('mode shadow takes measured joint states (follow), not commands')
+        if self.config.control is ControlKind.SERVO:
+            if positions is None:
+                raise CommandError('control servo needs positions')
+            self.world.servo.command_positions(_vector(positions, self._n, 'positions'))
+        else:
+            if efforts is None:
+                raise CommandError('control torque needs efforts')
+            self.world.servo.command_torques(_vector(efforts, self._n, 'efforts'))
+
+    def follow(self, positions: Sequence[float], velocities: Sequence[float] | None = None,
+               stamp: float | None = None) -> None:
+        """Mode shadow: the measured joint state at ``stamp`` (default: now) to follow."""
+        if self.mode is not TwinMode.SHADOW:
+            raise ModeError(f'follow is for mode shadow, not {self.mode.value}')
+        q = _vector(positions, self._n, 'positions')
+        v = np.zeros(self._n) if velocities is None else _vector(velocities, self._n,
+                                                                  'velocities')
+        self._follow = (self.time if stamp is None else float(stamp), q, v)
+
+    def measure(self, positions: Sequence[float], stamp: float | None = None
+                ) -> DivergenceReport:
+        """Mode twin: compare the hardware's joint positions with the twin's now."""
+        if self.mode is not TwinMode.TWIN:
+            raise ModeError(f'measure is for mode twin, not {self.mode.value}')
+        q = _vector(positions, self._n, 'positions')
+        twin = self.world.joint_positions()
+        self._report = self.divergence.update(self.time if stamp is None else stamp, twin, q)
+        return self._report
+
+    def advance(self, dt: float) -> TwinOutput:
+        """Advance by ``dt`` [s] (rounded to whole physics steps, at least one)."""
+        if not (math.isfinite(dt) and dt > 0):
+            raise CommandError(f'advance dt {dt} s must be finite and > 0')
+        steps = max(1, int(round(dt * self.world.physics.rate)))
+        reading = None
+        for _ in range(steps):
+            if self._follow is not None:
+                self._drive_to_measured()
+            self.world.step()
+            if self.time + 1e-9 >= self._next_range:
+                reading = self.sensor.read()
+                self._next_range += 1.0 / self.config.sensor.rate
+        return self._output(reading)
+
+    def _drive_to_measured(self) -> None:
+        assert self._follow is not None
+        stamp, q, v = self._follow
+        ahead = min(max(self.time + self.world.dt - stamp, 0.0), SHADOW_HOLD)
+        self.world.servo.command_positions(q + v * ahead, v,
+                                           time_constant=self.config.shadow_time_constant,
+                                           limit_speed=False)
+
+    def _output(self, reading: RangeReading | None) -> TwinOutput:
+        q, v, tau = self.world.joint_states()
+        joints = JointStateOut(self.robot.joint_names, tuple(q.tolist()), tuple(v.tolist()),
+                               tuple(tau.tolist()))
+        return TwinOutput(self.time, joints, self.odometry(), self.world.contacts(), reading,
+                          self._report)
+
+    def odometry(self) -> Odometry:
+        """Pose of base_link in odom and its twist in base_link, now."""
+        pos, orn = self.world.base_pose()
+        lin, ang = self.world.base_twist()
+        rot = np.array(self.world.client.getMatrixFromQuaternion(orn.tolist())).reshape(3, 3)
+        return Odometry(tuple(pos.tolist()), tuple(orn.tolist()),  # type: ignore[arg-type]
+                        tuple((rot.T @ lin).tolist()), tuple((rot.T @ ang).tolist()))
+
+    def close(self) -> None:
+        """Release the world."""
+        self.world.close()
+
+    def __enter__(self) -> TwinCore:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()

@@ -31,7 +31,7 @@ _DIVERGED = 1e3   # |q| [rad] or |q̇| [rad/s] beyond which a run is called dive
 
 @dataclass(frozen=True)
 class Trajectory:
-    """Samples of one run: time (K,), positions, velocities and law outputs (K, N)."""
+    """Samples of one run: time (K,), positions, velocities and law outputs u (K, N)."""
 
     law: str
     t: np.ndarray
@@ -161,6 +161,6 @@ def simulate_servo(law: Law, servo: ServoModel, target: np.ndarray, duration: fl
         command = np.clip(target + out.u, limits[:, 0], limits[:, 1])
         t.append(k * dt)
         xs.append(np.concatenate([servo.q, servo.qd]))
-        us.append(command)
+        us.append(out.u)
         servo.step(command, dt)
     return _record(law, t, xs, us, target, n, False)

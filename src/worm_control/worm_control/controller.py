@@ -1,0 +1,209 @@
+"""
+The controller core that the controller node wraps: setpoints and measurements in, commands out.
+
+Pure and clock-free: stamps and ``now`` are seconds from the caller's clock. Inputs are refused
+with an InputError naming the bad value (NaN, unknown joint, mismatched lengths) before any state
+changes, so a bad message never reaches the output. ``update(now)`` runs one law step with
+``dt = now − previous update`` (the config's ``period`` for the first one) and returns a
+``ControlOutput``; a measurement older than ``stale_timeout`` holds the last command and says so.
+In ``servo`` mode the command is the position target θ_d + u clamped to the joint limits; in
+``torque`` mode it is the law's output (a joint torque).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+import math
+from typing import Any
+
+import numpy as np
+
+from worm_common.robot import default_robot, RobotParameters
+from worm_control.config import ControllerConfig
+from worm_control.dynamics import ChainParameters, JointModel
+from worm_control.errors import ConfigError, InputError
+from worm_control.laws import FPID, Law, LawInput, PD, PID, SMC
+
+
+__all__ = ['ControlOutput', 'Controller', 'build_law']
+
+
+def build_law(config: ControllerConfig, model: JointModel | None = None) -> Law:
+    """The law that ``config`` names, with its per-joint gains and limits."""
+    c, n = config, config.n
+    limit = c.output_limit or None
+    if c.law == 'pd':
+        return PD(n, c.kp, c.kd, limit)
+    if c.law == 'pid':
+        return PID(n, c.kp, c.ki, c.kd, limit, c.integral_limit or None)
+    if c.law == 'fpid':
+        return FPID(n, c.kp, c.ki, c.kd, c.lam, c.mu, c.memory, limit, c.integral_limit or None)
+    return SMC(n, c.beta, c.ks, c.boundary, model if c.mode == 'torque' else None, limit)
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One update: per-joint command (None until ready), components, error and flags."""
+
+    names: tuple[str, ...]
+    command: np.ndarray | None
+    components: dict[str, np.ndarray] = field(default_factory=dict)
+    error: np.ndarray | None = None
+    stale: bool = False
+    ready: bool = False
+    reason: str = ''
+    law: str = ''
+    mode: str = ''
+
+
+@dataclass
+class _Signal:
+    """Latest per-joint values of a setpoint or measurement stream."""
+
+    n: int
+    position: np.ndarray = field(init=False)
+    velocity: np.ndarray = field(init=False)
+    stamp: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.position = np.full(self.n, np.nan)
+        self.velocity = np.zeros(self.n)
+        self.stamp = np.full(self.n, -np.inf)
+
+    def missing(self) -> list[int]:
+        return [int(i) for i in np.flatnonzero(np.isnan(self.position))]
+
+
+class Controller:
+    """Runs one control law over named joints; see the module docstring."""
+
+    def __init__(self, config: ControllerConfig, robot: RobotParameters | None = None,
+                 model: JointModel | None = None) -> None:
+        self._robot = robot or default_robot()
+        self._model = model
+        self._apply(config)
+
+    def _build(self, config: ControllerConfig) -> Law:
+        model = None
+        if config.law == 'smc' and config.mode == 'torque' and config.use_model:
+            if self._model is None:
+                if config.n != self._robot.n_joints:
+                    raise ConfigError(f'smc model needs {self._robot.n_joints} joints, '
+                                      f'config has {config.n}')
+                self._model = JointModel(ChainParameters.from_robot(self._robot))
+            model = self._model
+        return build_law(config, model)
+
+    def _apply(self, config: ControllerConfig, law: Law | None = None) -> None:
+        self.law = law or self._build(config)
+        self.config = config
+        self._index = {name: i for i, name in enumerate(config.joint_names)}
+        self._limits = np.asarray(config.joint_limits, float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget inputs, the law's memory and the last command."""
+        self._setpoint = _Signal(self.config.n)
+        self._measured = _Signal(self.config.n)
+        self._last: np.ndarray | None = None
+        self._last_time: float | None = None
+        self.law.reset()
+
+    def reconfigure(self, changes: Mapping[str, Any]) -> tuple[bool, str]:
+        """
+        Apply a parameter change if it is valid, else keep the old config; (ok, reason).
+
+        The law is rebuilt (its integral or history restarts); inputs and the last command are
+        kept unless the joint names change.
+        """
+        try:
+            new = self.config.with_update(changes)
+            law = self._build(new)
+        except (ConfigError, TypeError) as err:
+            return False, str(err)
+        kept = (self._setpoint, self._measured, self._last, self._last_time)
+        same_joints = new.joint_names == self.config.joint_names
+        self._apply(new, law)
+        if same_joints:
+            self._setpoint, self._measured, self._last, self._last_time = kept
+        return True, ''
+
+    def _parse(self, kind: str, names: Sequence[str], positions: Sequence[float],
+               velocities: Sequence[float], stamp: float) -> tuple[list[int], np.ndarray,
+                                                                   np.ndarray | None]:
+        if len(positions) != len(names):
+            raise InputError(f'{kind}: {len(positions)} positions for {len(names)} names')
+        if len(velocities) not in (0, len(names)):
+            raise InputError(f'{kind}: {len(velocities)} velocities for {len(names)} names')
+        if not (isinstance(stamp, (int, float)) and math.isfinite(stamp)):
+            raise InputError(f'{kind}: stamp {stamp!r} is not a finite time')
+        if len(set(names)) != len(names):
+            raise InputError(f'{kind}: repeated joint names in {list(names)}')
+        idx = []
+        for name in names:
+            if name not in self._index:
+                raise InputError(f'{kind}: unknown joint {name!r} (known: '
+                                 f'{", ".join(self.config.joint_names)})')
+            idx.append(self._index[name])
+        pos = np.asarray(positions, float)
+        vel = np.asarray(velocities, float) if len(velocities) else None
+        for label, arr in (('position', pos), ('velocity', vel)):
+            if arr is not None and not np.all(np.isfinite(arr)):
+                i = int(np.argmax(~np.isfinite(arr)))
+                raise InputError(f'{kind}: {label} of {names[i]} is {arr[i]}')
+        return idx, pos, vel
+
+    def set_setpoint(self, names: Sequence[str], positions: Sequence[float],
+                     velocities: Sequence[float] = (), stamp: float = 0.0) -> None:
+        """Desired positions [rad] (and velocities [rad/s], default 0) of some or all joints."""
+        idx, pos, vel = self._parse('setpoint', names, positions, velocities, stamp)
+        self._setpoint.position[idx] = pos
+        self._setpoint.velocity[idx] = 0.0 if vel is None else vel
+        self._setpoint.stamp[idx] = stamp
+
+    def set_measurement(self, names: Sequence[str], positions: Sequence[float],
+                        velocities: Sequence[float] = (), stamp: float = 0.0) -> None:
+        """Measured positions (and velocities; else a backward difference over the stamps)."""
+        idx, pos, vel = self._parse('measurement', names, positions, velocities, stamp)
+        m = self._measured
+        if vel is None:
+            old_p, old_t = m.position[idx], m.stamp[idx]
+            span = stamp - old_t
+            fresh = np.isfinite(old_p) & (span > 0)
+            safe = np.where(fresh, span, 1.0)
+            vel = np.where(fresh, (pos - np.nan_to_num(old_p)) / safe, m.velocity[idx])
+        m.position[idx] = pos
+        m.velocity[idx] = vel
+        m.stamp[idx] = stamp
+
+    def _hold(self, reason: str, stale: bool = False) -> ControlOutput:
+        return ControlOutput(self.config.joint_names, None if self._last is None
+                             else self._last.copy(), stale=stale, ready=False, reason=reason,
+                             law=self.config.law, mode=self.config.mode)
+
+    def update(self, now: float) -> ControlOutput:
+        """One control step at time ``now`` [s]."""
+        if not (isinstance(now, (int, float)) and math.isfinite(now)):
+            raise InputError(f'update: now {now!r} is not a finite time')
+        names = self.config.joint_names
+        for kind, sig in (('setpoint', self._setpoint), ('measurement', self._measured)):
+            if sig.missing():
+                return self._hold(f'no {kind} yet for '
+                                  f'{", ".join(names[i] for i in sig.missing())}')
+        age = now - float(np.min(self._measured.stamp))
+        if age > self.config.stale_timeout:
+            return self._hold(f'measurement is {age:.3f} s old (timeout '
+                              f'{self.config.stale_timeout} s); holding the last command', True)
+        dt = self.config.period if self._last_time is None else now - self._last_time
+        if dt <= 0:
+            return self._hold(f'time did not advance (dt = {dt})')
+        sp, ms = self._setpoint, self._measured
+        out = self.law.step(LawInput(sp.position, sp.velocity, ms.position, ms.velocity), dt)
+        command = out.u
+        if self.config.mode == 'servo':
+            command = np.clip(sp.position + out.u, self._limits[:, 0], self._limits[:, 1])
+        self._last, self._last_time = command.copy(), now
+        return ControlOutput(names, command, out.components, sp.position - ms.position,
+                             stale=False, ready=True, law=self.config.law,
+                             mode=self.config.mode)

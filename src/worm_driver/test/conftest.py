@@ -1,0 +1,54 @@
+"""Fixtures: a virtual LX-16A bus on a pty in a temporary directory, and a pyserial port on it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+import contextlib
+from pathlib import Path
+import time
+
+import pytest
+import serial
+
+from worm_driver.bus import Bus, BusSettings, EchoMode
+from worm_driver.virtual import Faults, VirtualBus
+
+
+@pytest.fixture
+def make_vbus(tmp_path: Path) -> Iterator[Callable[..., VirtualBus]]:
+    """Factory of started virtual buses; every one is stopped at teardown."""
+    with contextlib.ExitStack() as stack:
+        def make(**kwargs: object) -> VirtualBus:
+            link = tmp_path / f'bus{len(stack._exit_callbacks)}'
+            return stack.enter_context(VirtualBus(link, **kwargs))  # type: ignore[arg-type]
+        yield make
+
+
+@pytest.fixture
+def make_bus(
+        make_vbus: Callable[..., VirtualBus]) -> Iterator[Callable[..., tuple[Bus, VirtualBus]]]:
+    """Factory of (Bus over pyserial, VirtualBus) pairs; ports closed at teardown."""
+    ports: list[serial.Serial] = []
+
+    def make(timeout: float = 0.03, retries: int = 1, echo: EchoMode = EchoMode.AUTO,
+             **vkw: object) -> tuple[Bus, VirtualBus]:
+        vbus = make_vbus(**vkw)
+        port = serial.Serial(str(vbus.link), 115200, timeout=timeout)
+        ports.append(port)
+        return Bus(port, BusSettings(timeout, retries, echo)), vbus
+    yield make
+    for port in ports:
+        port.close()
+
+
+def wait_for(condition: Callable[[], bool], timeout: float = 2.0, poll: float = 0.002) -> bool:
+    """Poll ``condition`` until true or ``timeout`` [s]; returns its last value."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return condition()
+        time.sleep(poll)
+    return True
+
+
+__all__ = ['Faults', 'wait_for']

@@ -228,15 +228,17 @@ class GaitPlanner:
     def _finish_motion(self) -> None:
         motion = self._motion
         assert motion is not None
-        self._q, self._qd, self._qdd = motion.segment.end, *np.zeros((2, self._q.size))
+        self._qd, self._qdd = np.zeros((2, self._q.size))
         self._last_phase = motion.name
         if motion.kind is _Kind.HOME:
+            self._q = np.zeros_like(self._q)
             if self._state is S.STOPPING or self._gait is None:
                 self._finish_idle()
             else:
                 self._begin_phase(0)
             return
         assert self._gait is not None
+        self._q = self._gait.plan.poses[motion.index + 1].array()   # exactly the key pose
         last = motion.index == len(self._gait.trajectory.segments) - 1
         self._cycle += int(last)
         if self._halt:

@@ -10,18 +10,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import time
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters, Surface
+from worm_common.robot import default_robot, RobotParameters, Surface, SURFACES
 from worm_gait.cycle import plan_cycle
 from worm_gait.gaits import shift_extension
 from worm_sim.scene import FrictionUse
 from worm_sim.world import PhysicsConfig, World
 
 
-__all__ = ['GaitRun', 'ISAAC_TABLE_6_1', 'THESIS_TABLE_6_2', 'convergence_study',
-           'kinematic_bound', 'run_gait']
+__all__ = ['ConvergenceRow', 'GaitRun', 'ISAAC_TABLE_6_1', 'StepRow', 'SurfaceRow',
+           'THESIS_TABLE_6_2', 'convergence_study', 'kinematic_bound', 'mean_abs_error',
+           'run_gait', 'steps_table', 'surfaces_table']
 
 #: Table 6.1 (Isaac Sim, thesis): η desired [cm] → η actual [cm].
 ISAAC_TABLE_6_1: dict[float, float] = {
@@ -107,7 +109,6 @@ class ConvergenceRow:
 def convergence_study(settings: list[tuple[float, int]], surfaces: tuple[str, ...] = (
         'wood', 'smooth_fabric'), step: float = 0.02, cycles: int = 2) -> list[ConvergenceRow]:
     """Run the gait at every (rate, iterations) on ``surfaces``; cost is wall time per step."""
-    import time
     rows = []
     for rate, iters in settings:
         physics = PhysicsConfig(rate=rate, solver_iterations=iters)
@@ -119,3 +120,70 @@ def convergence_study(settings: list[tuple[float, int]], surfaces: tuple[str, ..
             out[name] = run.mean_head
         rows.append(ConvergenceRow(rate, iters, out, cost / len(surfaces)))
     return rows
+
+
+@dataclass(frozen=True)
+class SurfaceRow:
+    """Table 6.2 in the sim: per-cycle displacement [m] with μk, the μs run and the bound."""
+
+    surface: str
+    mu_static: float
+    mu_kinetic: float
+    head: float
+    tail: float
+    centre: float
+    head_at_mu_static: float
+    kinematic_bound: float
+    isaac: float
+    real: float
+
+
+def surfaces_table(step: float = 0.02, cycles: int = 5, phase_time: float = 1.0,
+                   physics: PhysicsConfig | None = None) -> list[SurfaceRow]:
+    """Run every Table 6.2 surface with μk and, as the sensitivity band, with μs."""
+    robot = default_robot()
+    rows = []
+    for name, s in SURFACES.items():
+        kin = run_gait(step, name, cycles, phase_time, physics, 'kinetic', robot)
+        sta = run_gait(step, name, cycles, phase_time, physics, 'static', robot)
+        isaac, real = THESIS_TABLE_6_2.get(name, (math.nan, math.nan))
+        rows.append(SurfaceRow(name, s.mu_static, s.mu_kinetic, kin.mean_head,
+                               float(np.mean(kin.tail)), float(np.mean(kin.centre)),
+                               sta.mean_head, kinematic_bound(step, robot.pitch),
+                               isaac / 100, real / 100))
+    return rows
+
+
+@dataclass(frozen=True)
+class StepRow:
+    """Table 6.1 in the sim: achieved displacement per cycle and error [m], or why not."""
+
+    desired: float
+    theta: float
+    actual: float
+    error: float
+    isaac_actual: float
+    isaac_error: float
+    reason: str = ''
+
+
+def steps_table(surface: str | float = 'wood', cycles: int = 3, phase_time: float = 1.0,
+                physics: PhysicsConfig | None = None) -> list[StepRow]:
+    """Every η of Table 6.1 on ``surface``; rows the joints cannot reach carry the reason."""
+    rows = []
+    for desired_cm, isaac_cm in ISAAC_TABLE_6_1.items():
+        eta = desired_cm / 100
+        run = run_gait(eta, surface, cycles, phase_time, physics)
+        actual = run.mean_head
+        rows.append(StepRow(eta, run.theta, actual, actual - eta, isaac_cm / 100,
+                            (isaac_cm - desired_cm) / 100, run.reason))
+    return rows
+
+
+def mean_abs_error(rows: list[StepRow]) -> tuple[float, float]:
+    """Mean |error| [m] of ours and of Isaac Sim over the rows we could run."""
+    ran = [r for r in rows if not r.reason]
+    if not ran:
+        return math.nan, math.nan
+    return (float(np.mean([abs(r.error) for r in ran])),
+            float(np.mean([abs(r.isaac_error) for r in ran])))

@@ -1,28 +1,106 @@
 """
 ``worm sim``: the robot's URDF and the thesis' simulation experiments.
 
-``worm sim urdf [--out F]`` regenerates the URDF from ``worm_common.robot`` (default: the
-checked-in ``src/worm_sim/urdf/worm.urdf``; ``--out -`` prints it).
+- ``worm sim urdf [--out F]``: regenerate the URDF from ``worm_common.robot`` (default: the
+  checked-in ``src/worm_sim/urdf/worm.urdf``; ``--out -`` prints it).
+- ``worm sim surfaces [--step M] [--cycles N] [--json]``: Table 6.2 in the sim.
+- ``worm sim steps [--surface S] [--cycles N] [--json]``: Table 6.1 in the sim.
+- ``worm sim convergence [--json]``: the solver study behind the default physics settings.
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import asdict
+import json
+import math
 import sys
+from typing import Any
 
+from worm_sim.experiments import convergence_study, mean_abs_error, steps_table, surfaces_table
 from worm_sim.urdf import robot_urdf, source_urdf_path, write_urdf
+from worm_sim.world import PhysicsConfig
 
 
 __all__ = ['register']
+
+CONVERGENCE_GRID = [(240, 50), (240, 100), (240, 200), (500, 100), (500, 200), (1000, 50),
+                    (1000, 100), (1000, 200), (2000, 200), (2000, 400), (4000, 400)]
+
+
+def _physics(args: argparse.Namespace) -> PhysicsConfig:
+    return PhysicsConfig(rate=args.rate, solver_iterations=args.iterations)
+
+
+def _dump(rows: list[Any], extra: dict[str, Any] | None = None) -> None:
+    def clean(v: Any) -> Any:
+        return None if isinstance(v, float) and not math.isfinite(v) else v
+    data = [{k: clean(v) for k, v in asdict(r).items()} for r in rows]
+    print(json.dumps({'rows': data, **(extra or {})}, indent=2))
 
 
 def _urdf(args: argparse.Namespace) -> int:
     if args.out == '-':
         sys.stdout.write(robot_urdf())
         return 0
-    path = write_urdf(args.out or source_urdf_path())
-    print(f'wrote {path}')
+    print(f'wrote {write_urdf(args.out or source_urdf_path())}')
     return 0
+
+
+def _surfaces(args: argparse.Namespace) -> int:
+    rows = surfaces_table(args.step, args.cycles, args.phase_time, _physics(args))
+    if args.json:
+        _dump(rows)
+        return 0
+    print(f'η = {args.step * 100:g} cm, {args.cycles} cycles, phase time {args.phase_time:g} s; '
+          'cm per cycle (μk run; μs run as sensitivity)')
+    print(f'{"surface":14s} {"μs":>4s} {"μk":>5s} {"head":>6s} {"tail":>6s} {"centre":>6s} '
+          f'{"head@μs":>7s} {"bound":>6s} {"Isaac":>6s} {"real":>5s}')
+    for r in rows:
+        print(f'{r.surface:14s} {r.mu_static:4.2f} {r.mu_kinetic:5.2f} {r.head * 100:6.3f} '
+              f'{r.tail * 100:6.3f} {r.centre * 100:6.3f} {r.head_at_mu_static * 100:7.3f} '
+              f'{r.kinematic_bound * 100:6.3f} {r.isaac * 100:6.2f} {r.real * 100:5.1f}')
+    return 0
+
+
+def _steps(args: argparse.Namespace) -> int:
+    rows = steps_table(args.surface, args.cycles, args.phase_time, _physics(args))
+    ours, isaac = mean_abs_error(rows)
+    if args.json:
+        _dump(rows, {'mean_abs_error': ours, 'isaac_mean_abs_error': isaac})
+        return 0
+    print(f'surface {args.surface}, {args.cycles} cycles, phase time {args.phase_time:g} s [cm]')
+    print(f'{"η":>5s} {"θ°":>6s} {"actual":>7s} {"error":>7s} {"Isaac":>7s} {"e_Isaac":>7s}')
+    for r in rows:
+        if r.reason:
+            print(f'{r.desired * 100:5.1f} {"—":>6s} not run: {r.reason}')
+            continue
+        print(f'{r.desired * 100:5.1f} {math.degrees(r.theta):6.2f} {r.actual * 100:7.3f} '
+              f'{r.error * 100:+7.3f} {r.isaac_actual * 100:7.3f} {r.isaac_error * 100:+7.3f}')
+    print(f'mean |error| over the rows run: ours {ours * 100:.3f} cm, Isaac {isaac * 100:.3f} cm')
+    return 0
+
+
+def _convergence(args: argparse.Namespace) -> int:
+    rows = convergence_study(CONVERGENCE_GRID, step=args.step, cycles=args.cycles)
+    if args.json:
+        _dump(rows)
+        return 0
+    print('rate  iterations  wood [cm]  smooth fabric [cm]  µs/step')
+    for r in rows:
+        d = r.displacement
+        print(f'{r.rate:5.0f} {r.iterations:5d} {d["wood"] * 100:10.3f} '
+              f'{d["smooth_fabric"] * 100:12.3f} {r.step_cost * 1e6:12.0f}')
+    return 0
+
+
+def _run_options(p: argparse.ArgumentParser, cycles: int) -> None:
+    p.add_argument('--cycles', type=int, default=cycles, help='gait cycles per run')
+    p.add_argument('--phase-time', type=float, default=1.0, help='seconds per transition')
+    p.add_argument('--rate', type=float, default=PhysicsConfig.rate, help='physics rate [Hz]')
+    p.add_argument('--iterations', type=int, default=PhysicsConfig.solver_iterations,
+                   help='solver iterations')
+    p.add_argument('--json', action='store_true', help='print JSON')
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -33,3 +111,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     urdf.add_argument('--out', default=None,
                       help='output file (default: src/worm_sim/urdf/worm.urdf; - for stdout)')
     urdf.set_defaults(func=_urdf)
+    surfaces = sub.add_parser('surfaces', help='Table 6.2: displacement per cycle per surface')
+    surfaces.add_argument('--step', type=float, default=0.02, help='step length η [m]')
+    _run_options(surfaces, 5)
+    surfaces.set_defaults(func=_surfaces)
+    steps = sub.add_parser('steps', help='Table 6.1: achieved step per η on one surface')
+    steps.add_argument('--surface', default='wood', help='preset name (default wood)')
+    _run_options(steps, 3)
+    steps.set_defaults(func=_steps)
+    conv = sub.add_parser('convergence', help='solver study: rate × iterations')
+    conv.add_argument('--step', type=float, default=0.02, help='step length η [m]')
+    conv.add_argument('--cycles', type=int, default=2, help='gait cycles per run')
+    conv.add_argument('--json', action='store_true', help='print JSON')
+    conv.set_defaults(func=_convergence)

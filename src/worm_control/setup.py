@@ -35,6 +35,7 @@ setup(
         'console_scripts': [
         ],
         'worm.verbs': [
+            'control = worm_control.verbs.control:register',
         ],
     },
 )

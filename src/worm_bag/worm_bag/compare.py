@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 from scipy.integrate import trapezoid
 
 from worm_bag.errors import JointMismatchError, NotEnoughDataError
@@ -82,41 +81,47 @@ def _reorder(a: JointSeries, b: JointSeries) -> np.ndarray:
     return b.position[:, [b.names.index(n) for n in a.names]]
 
 
+def _ncc(ya: np.ndarray, yb: np.ndarray, k: int) -> float:
+    """Pearson correlation of a[n + k] with b[n], pooled over joints, on their overlap."""
+    n = ya.shape[0]
+    x, y = (ya[k:], yb[:n - k]) if k >= 0 else (ya[:n + k], yb[-k:])
+    x = x - x.mean(axis=0)
+    y = y - y.mean(axis=0)
+    denom = np.sqrt((x ** 2).sum() * (y ** 2).sum())
+    return float((x * y).sum() / denom) if denom > 0 else 0.0
+
+
 def estimate_lag(t_a: np.ndarray, y_a: np.ndarray, t_b: np.ndarray, y_b: np.ndarray,
                  dt: float, max_lag: float) -> LagEstimate:
     """
-    τ maximising the summed per-joint cross-correlation of mean-free signals, |τ| ≤ max_lag.
+    τ maximising the normalised cross-correlation of a(t) and b(t − τ), |τ| ≤ max_lag.
 
-    Both streams are resampled at ``dt`` over their overlap; the peak is refined by a parabola
-    through its neighbours, so τ is not limited to multiples of ``dt``.
+    Both streams are resampled at ``dt`` over their overlap; each candidate shift is scored by
+    the Pearson coefficient on the samples both cover (no edge bias), and the peak is refined by
+    a parabola through its neighbours, so τ is not limited to multiples of ``dt``.
     """
     lo, hi = max(t_a[0], t_b[0]), min(t_a[-1], t_b[-1])
     grid = np.arange(lo, hi, dt)
-    if grid.size < 8:
-        return LagEstimate(0.0, 0.0, False, f'overlap {hi - lo:.3f} s is too short')
-    ya = np.nan_to_num(_interp_columns(grid, t_a, y_a) - np.nanmean(y_a, axis=0))
-    yb = np.nan_to_num(_interp_columns(grid, t_b, y_b) - np.nanmean(y_b, axis=0))
-    ya -= ya.mean(axis=0)
-    yb -= yb.mean(axis=0)
-    energy = np.sqrt((ya ** 2).sum() * (yb ** 2).sum())
-    if energy == 0:
+    kmax = int(round(max_lag / dt))
+    if grid.size < max(8, 3 * kmax):
+        return LagEstimate(0.0, 0.0, False,
+                           f'overlap {hi - lo:.3f} s is too short for a ±{max_lag} s search')
+    ya = np.nan_to_num(_interp_columns(grid, t_a, y_a))
+    yb = np.nan_to_num(_interp_columns(grid, t_b, y_b))
+    if np.ptp(ya, axis=0).max() == 0 or np.ptp(yb, axis=0).max() == 0:
         return LagEstimate(0.0, 0.0, False, 'the signals are constant')
-    n = grid.size
-    corr = sum(signal.correlate(ya[:, j], yb[:, j], mode='full', method='fft')
-               for j in range(ya.shape[1]))
-    lags = signal.correlation_lags(n, n, mode='full')
-    corr = corr * n / (n - np.abs(lags))  # unbiased: each lag has n − |k| products
-    window = np.abs(lags) * dt <= max_lag
-    k = int(np.argmax(np.where(window, corr, -np.inf)))
-    shift = float(lags[k])
-    if 0 < k < corr.size - 1 and window[k - 1] and window[k + 1]:
-        c0, c1, c2 = corr[k - 1], corr[k], corr[k + 1]
+    ks = np.arange(-kmax, kmax + 1)
+    score = np.array([_ncc(ya, yb, int(k)) for k in ks])
+    i = int(np.argmax(score))
+    shift = float(ks[i])
+    if 0 < i < ks.size - 1:
+        c0, c1, c2 = score[i - 1], score[i], score[i + 1]
         denom = c0 - 2 * c1 + c2
         if denom < 0:
             shift += 0.5 * (c0 - c2) / denom
-    at_edge = abs(abs(lags[k]) * dt - max_lag) < dt
-    reason = f'peak at the edge of ±{max_lag} s: the true lag may be larger' if at_edge else ''
-    return LagEstimate(shift * dt, float(corr[k] / energy), not at_edge, reason)
+        return LagEstimate(shift * dt, float(score[i]), True)
+    return LagEstimate(shift * dt, float(score[i]), False,
+                       f'peak at the edge of ±{max_lag} s: the true lag may be larger')
 
 
 def compare_joints(a: JointSeries, b: JointSeries, *, max_lag: float = 1.0,

@@ -22,6 +22,7 @@ class BuildWithInterfaces(build_py):
     """build_py that also copies the worm_msgs .msg files into the built package."""
 
     def run(self) -> None:
+        """Build the package, then add the interface definitions."""
         super().run()
         target = os.path.join(self.build_lib, package_name, 'interfaces', 'worm_msgs', 'msg')
         os.makedirs(target, exist_ok=True)

@@ -31,9 +31,25 @@ def build_parser() -> argparse.ArgumentParser:
                         help='log level of the command itself')
     sub = parser.add_subparsers(dest='verb', metavar='VERB')
     for ep in sorted(entry_points(group=VERB_GROUP), key=lambda e: e.name):
-        register: Callable[[argparse._SubParsersAction], None] = ep.load()  # type: ignore[type-arg]
+        try:
+            register: Callable[[argparse._SubParsersAction], None] = ep.load()  # type: ignore[type-arg]
+        except Exception as err:  # a broken verb must not take the others down
+            _broken_verb(sub, ep.name, ep.value, err)
+            continue
         register(sub)
     return parser
+
+
+def _broken_verb(sub: argparse._SubParsersAction, name: str, target: str,  # type: ignore[type-arg]
+                 err: Exception) -> None:
+    message = f'the {name!r} verb ({target}) failed to load: {type(err).__name__}: {err}'
+
+    def fail(_args: argparse.Namespace) -> int:
+        print(f'worm {name}: error: {message}', file=sys.stderr)
+        return 1
+
+    parser = sub.add_parser(name, help=f'(unavailable: {type(err).__name__})', add_help=False)
+    parser.set_defaults(func=fail, accepts_extra=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -55,6 +55,11 @@ class Publisher:
         """Number of matched subscriptions."""
         return len(self._writer.get_matched_subscriptions())
 
+    def wait_for_all_acked(self, timeout: Duration | None = None) -> bool:
+        """Block until every matched reliable reader acknowledged all data, or the timeout."""
+        ns = -1 if timeout is None else timeout.nanoseconds
+        return bool(self._writer.wait_for_acks(ns if ns >= 0 else 2**63 - 1))
+
     def destroy(self) -> None:
         """Delete the writer."""
         self._writer = None  # type: ignore[assignment]

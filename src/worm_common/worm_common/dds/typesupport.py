@@ -10,12 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 import dataclasses
-from functools import cache
+from functools import cache, lru_cache
 from typing import Any
 
 from cyclonedds.idl import IdlMeta, IdlStruct
 from cyclonedds.idl import types as t
+from rosbags.typesys import get_typestore, Stores
 from rosbags.typesys.base import Nodetype
+from rosbags.typesys.store import Typestore
 
 from worm_common.errors import InterfaceError
 from worm_common.interfaces import dds_type_name, normalize_type_name, typestore
@@ -56,16 +58,24 @@ def _element(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
     raise InterfaceError(f'unsupported nested field description {desc!r}')
 
 
+def _octets(sub: tuple[Any, Any]) -> bool:
+    """True for byte-like elements, which cyclonedds reads back as ``bytes``."""
+    return sub[0] == Nodetype.BASE and sub[1][0] in ('uint8', 'byte', 'char', 'octet')
+
+
 def _field(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
     kind, detail = desc
     if kind == Nodetype.ARRAY:
         (sub, length) = detail
         idl, factory = _element(sub)
+        if _octets(sub):
+            return t.array[idl, length], lambda: bytes(length)
         return t.array[idl, length], lambda: [factory() for _ in range(length)]
     if kind == Nodetype.SEQUENCE:
         (sub, bound) = detail
         idl, _ = _element(sub)
-        return (t.sequence[idl, bound] if bound else t.sequence[idl]), list
+        seq = t.sequence[idl, bound] if bound else t.sequence[idl]
+        return seq, (bytes if _octets(sub) else list)
     return _element(desc)
 
 
@@ -108,7 +118,25 @@ def ros_type_name(cls_or_msg: Any) -> str:
         raise InterfaceError(f'{cls_or_msg!r} is not a message class of this backend') from None
 
 
+def _char_as_uint8(desc: Any) -> Any:
+    kind, detail = desc
+    if kind == Nodetype.BASE and detail[0] == 'char':
+        return (kind, ('uint8', detail[1]))
+    if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+        return (kind, (_char_as_uint8(detail[0]), detail[1]))
+    return desc
+
+
+@lru_cache(maxsize=1)
+def _hash_store() -> Typestore:
+    """The type store with ``char`` fields typed uint8, as rosidl hashes them."""
+    store = get_typestore(Stores.EMPTY)
+    store.register({name: (consts, [(f, _char_as_uint8(d)) for f, d in fields])
+                    for name, (consts, fields) in typestore().fielddefs.items()})
+    return store
+
+
 @cache
 def type_hash(name: str) -> str:
-    """RIHS01 type hash of ``name`` as rosidl computes it."""
-    return str(typestore().hash_rihs01(normalize_type_name(name)))
+    """RIHS01 type hash of ``name`` as rosidl computes it (rosbags hashes char differently)."""
+    return str(_hash_store().hash_rihs01(normalize_type_name(name)))

@@ -11,7 +11,7 @@ import pytest
 import serial
 
 from worm_driver.bus import Bus, BusSettings, EchoMode
-from worm_driver.virtual import Faults, VirtualBus
+from worm_driver.virtual import VirtualBus
 
 
 @pytest.fixture
@@ -30,18 +30,18 @@ def make_bus(
     """Factory of (Bus over pyserial, VirtualBus) pairs; ports closed at teardown."""
     ports: list[serial.Serial] = []
 
-    def make(timeout: float = 0.03, retries: int = 1, echo: EchoMode = EchoMode.AUTO,
+    def make(timeout: float = 0.03, retries: int = 1, mode: EchoMode = EchoMode.AUTO,
              **vkw: object) -> tuple[Bus, VirtualBus]:
         vbus = make_vbus(**vkw)
         port = serial.Serial(str(vbus.link), 115200, timeout=timeout)
         ports.append(port)
-        return Bus(port, BusSettings(timeout, retries, echo)), vbus
+        return Bus(port, BusSettings(timeout, retries, mode)), vbus
     yield make
     for port in ports:
         port.close()
 
 
-def wait_for(condition: Callable[[], bool], timeout: float = 2.0, poll: float = 0.002) -> bool:
+def _wait_for(condition: Callable[[], bool], timeout: float = 2.0, poll: float = 0.002) -> bool:
     """Poll ``condition`` until true or ``timeout`` [s]; returns its last value."""
     deadline = time.monotonic() + timeout
     while not condition():
@@ -51,4 +51,7 @@ def wait_for(condition: Callable[[], bool], timeout: float = 2.0, poll: float = 
     return True
 
 
-__all__ = ['Faults', 'wait_for']
+@pytest.fixture
+def wait_for() -> Callable[..., bool]:
+    """``wait_for(condition, timeout=2.0)``: poll until true; the last value."""
+    return _wait_for

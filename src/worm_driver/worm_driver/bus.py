@@ -219,6 +219,7 @@ class Bus:
         seen = Collected()
         deadline = self._clock() + timeout
         unexpected = 0
+        skipped = self._reader.skipped_bytes
         while (frame := self._next_frame(deadline, want, seen)) is not None:
             if self._is_echo(frame):
                 continue
@@ -231,15 +232,15 @@ class Bus:
             self.counters.unexpected += 1
         self.counters.timeouts += 1
         what = f'servo {servo_id} {command.name}'
-        if seen.corrupt:
-            raise CorruptReplyError(f'{what}: {seen.corrupt} corrupt frame(s), no valid reply '
-                                    '(two servos on one ID?)')
+        garbage = self._reader.skipped_bytes - skipped
+        if seen.corrupt or garbage:
+            raise CorruptReplyError(f'{what}: {seen.corrupt} corrupt frame(s) and {garbage} '
+                                    'stray byte(s), no valid reply (two servos on one ID?)')
         if unexpected:
             raise UnexpectedReplyError(f'{what}: {unexpected} reply(ies) from another ID or '
                                        'command, none matching')
         if seen.received_bytes:
-            raise BusTimeoutError(f'{what}: {seen.received_bytes} byte(s) but no frame within '
-                                  f'{timeout * 1000:.0f} ms')
+            raise BusTimeoutError(f'{what}: reply incomplete after {timeout * 1000:.0f} ms')
         raise ServoNotFoundError(f'{what}: no reply within {timeout * 1000:.0f} ms')
 
     def _next_frame(self, deadline: float, want: int, seen: Collected) -> Frame | None:

@@ -64,6 +64,8 @@ class VirtualServo:
     alarm: bool = False
     last_move: tuple[int, int] = (0, 0)
     preset: tuple[int, int] = (0, 0)
+    #: Time the last move started (the same for servos started by one broadcast).
+    last_start: float | None = None
     _move: tuple[float, float, float, float] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
@@ -139,6 +141,7 @@ class VirtualServo:
         goal = float(min(max(target, lo), hi))
         duration = max(time_ms / 1000.0, abs(goal - self.position) / MAX_UNITS_PER_S)
         self.loaded = True
+        self.last_start = self.now
         self._move = (self.position, goal, self.now, duration)
 
     def stop(self) -> None:

@@ -110,6 +110,7 @@ def _plot_displacement(disps: dict[str, Displacement], out: Path) -> Path:
     top.grid(alpha=0.3)
     top.legend(fontsize=8)
     bottom.set_xlabel('gait cycle')
+    bottom.xaxis.get_major_locator().set_params(integer=True)
     bottom.set_ylabel('displacement per cycle [cm]')
     bottom.grid(alpha=0.3, axis='y')
     if bottom.has_data():

@@ -10,7 +10,8 @@ package_name = 'worm_control'
 
 
 def _share(folder: str, pattern: str) -> tuple[str, list[str]]:
-    return (os.path.join('share', package_name, folder), sorted(glob(os.path.join(folder, pattern))))
+    files = sorted(glob(os.path.join(folder, pattern)))
+    return (os.path.join('share', package_name, folder), files)
 
 
 setup(
@@ -24,7 +25,8 @@ setup(
         _share('config', '*.yaml'),
     ],
     package_data={package_name: ['py.typed']},
-    install_requires=['worm_common', 'worm_gait', 'numpy>=1.26,<3', 'scipy>=1.10,<2', 'matplotlib>=3.6,<4'],
+    install_requires=['worm_common', 'worm_gait', 'numpy>=1.26,<3', 'scipy>=1.10,<2',
+                      'matplotlib>=3.6,<4'],
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

@@ -10,7 +10,8 @@ package_name = 'worm_driver'
 
 
 def _share(folder: str, pattern: str) -> tuple[str, list[str]]:
-    return (os.path.join('share', package_name, folder), sorted(glob(os.path.join(folder, pattern))))
+    files = sorted(glob(os.path.join(folder, pattern)))
+    return (os.path.join('share', package_name, folder), files)
 
 
 setup(

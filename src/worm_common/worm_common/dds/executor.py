@@ -38,6 +38,7 @@ class SingleThreadedExecutor:
         self._waitset: WaitSet | None = None
         self._attached: set[int] = set()
         self._guard: Any = None
+        self._waiting = False
 
     @property
     def context(self) -> Context:
@@ -68,14 +69,15 @@ class SingleThreadedExecutor:
             return list(self._nodes)
 
     def wake(self) -> None:
-        """Interrupt a wait so that entity changes are picked up."""
-        if self._guard is not None:
+        """Interrupt a wait under way so that entity changes are picked up."""
+        if self._waiting and self._guard is not None:
             self._guard.set(True)
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         """Stop spinning and forget the nodes."""
         self._is_shutdown = True
-        self.wake()
+        if self._guard is not None:
+            self._guard.set(True)
         with self._lock:
             nodes, self._nodes = self._nodes, []
         for node in nodes:
@@ -89,10 +91,14 @@ class SingleThreadedExecutor:
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
         """Wait for work (up to ``timeout_sec``; forever if None or negative) and do it."""
-        waitset = self._prepare()
-        timeout_ns = self._timeout_ns(timeout_sec)
-        if timeout_ns > 0:
-            waitset.wait(timeout_ns)
+        self._waiting = True
+        try:
+            waitset = self._prepare()
+            timeout_ns = self._timeout_ns(timeout_sec)
+            if timeout_ns > 0:
+                waitset.wait(timeout_ns)
+        finally:
+            self._waiting = False
         self._guard.set(False)
         if self._is_shutdown:
             return

@@ -274,7 +274,7 @@ class Node(ParameterStore):
         self._clock._set_ros_time_is_active(enabled)
 
     def _on_clock(self, msg: Any) -> None:
-        self._clock.set_ros_time_override(Time.from_msg(msg))
+        self._clock.set_ros_time_override(Time.from_msg(msg.clock))
 
     def _publish_parameter_event(self, new: list[Any], changed: list[Any]) -> None:
         event_cls = message_class('rcl_interfaces/msg/ParameterEvent')

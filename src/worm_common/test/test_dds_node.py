@@ -1,0 +1,144 @@
+"""The DDS backend's Node in-process: parameters, names, logging, clock, timers."""
+
+from __future__ import annotations
+
+import logging
+from typing import Iterator
+
+import pytest
+
+from worm_common.dds import init, spin_once, try_shutdown
+from worm_common.dds.node import Node
+from worm_common.dds.parameter import (
+    FloatingPointRange,
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    Parameter,
+    ParameterAlreadyDeclaredException,
+    ParameterDescriptor,
+    ParameterNotDeclaredException,
+    SetParametersResult,
+)
+from worm_common.dds.typesupport import message_class
+from worm_common.errors import NameValidationError
+
+
+@pytest.fixture
+def node_factory() -> Iterator:
+    made: list[Node] = []
+
+    def make(name: str = 'probe', args: list[str] | None = None, **kw) -> Node:
+        init(args=['prog', *(args or [])])
+        node = Node(name, **kw)
+        made.append(node)
+        return node
+    yield make
+    for node in made:
+        node.destroy_node()
+    try_shutdown()
+
+
+def test_declared_parameter_takes_dash_p_override(node_factory) -> None:
+    node = node_factory(args=['--ros-args', '-p', 'rate:=25.0', '-p', 'probe:ids:=[1, 2]'])
+    assert node.declare_parameter('rate', 50.0).value == 25.0
+    assert node.declare_parameter('ids', [7]).value == [1, 2]
+    assert node.declare_parameter('port', '/dev/ttyUSB0').value == '/dev/ttyUSB0'
+
+
+def test_override_of_the_wrong_type_is_refused_like_rclpy(node_factory) -> None:
+    node = node_factory(args=['--ros-args', '-p', 'rate:=25'])
+    with pytest.raises(InvalidParameterTypeException, match="'rate'.*expecting type 'DOUBLE'"):
+        node.declare_parameter('rate', 50.0)
+
+
+def test_double_declaration_and_undeclared_access_raise(node_factory) -> None:
+    node = node_factory()
+    node.declare_parameter('gain', 1.0)
+    with pytest.raises(ParameterAlreadyDeclaredException, match='gain'):
+        node.declare_parameter('gain', 2.0)
+    with pytest.raises(ParameterNotDeclaredException, match='missing'):
+        node.get_parameter('missing')
+
+
+def test_set_parameters_checks_type_range_and_callbacks(node_factory) -> None:
+    node = node_factory()
+    desc = ParameterDescriptor(floating_point_range=[
+        FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)])
+    node.declare_parameter('kp', 1.0, desc)
+    assert node.set_parameters([Parameter('kp', value=3.0)])[0].successful
+    bad_type = node.set_parameters([Parameter('kp', value='x')])[0]
+    assert not bad_type.successful and 'Wrong parameter type' in bad_type.reason
+    out_of_range = node.set_parameters([Parameter('kp', value=11.0)])[0]
+    assert not out_of_range.successful and 'out of range' in out_of_range.reason
+
+    def veto(params):
+        ok = all(p.value != 7.0 for p in params)
+        return SetParametersResult(successful=ok, reason='' if ok else 'kp 7.0 is cursed')
+    node.add_on_set_parameters_callback(veto)
+    vetoed = node.set_parameters([Parameter('kp', value=7.0)])[0]
+    assert not vetoed.successful and vetoed.reason == 'kp 7.0 is cursed'
+    assert node.get_parameter('kp').value == 3.0
+
+
+def test_declaration_rejected_by_callback_raises(node_factory) -> None:
+    node = node_factory()
+    node.add_on_set_parameters_callback(
+        lambda ps: SetParametersResult(successful=False, reason='no'))
+    with pytest.raises(InvalidParameterValueException, match='no'):
+        node.declare_parameter('x', 1)
+
+
+def test_names_resolve_with_namespace_private_and_remap(node_factory) -> None:
+    node = node_factory('planner', ['--ros-args', '-r', '__ns:=/worm', '-r', 'range:=/sonar'],
+                        namespace='ignored')
+    assert node.get_fully_qualified_name() == '/worm/planner'
+    assert node.resolve_topic_name('joint_setpoints') == '/worm/joint_setpoints'
+    assert node.resolve_topic_name('~/state') == '/worm/planner/state'
+    assert node.resolve_topic_name('range') == '/sonar'
+    with pytest.raises(NameValidationError, match='topic name'):
+        node.create_publisher(message_class('std_msgs/msg/String'), 'bad name', 10)
+
+
+def test_invalid_node_name_is_refused(node_factory) -> None:
+    with pytest.raises(NameValidationError, match='node name'):
+        node_factory('9lives')
+
+
+def test_logger_throttle_and_once_filter_per_call_site(node_factory, caplog) -> None:
+    node = node_factory('chatty')
+    caplog.set_level(logging.INFO)
+    for _ in range(5):
+        node.get_logger().warning('throttled', throttle_duration_sec=60.0)
+        node.get_logger().info('once', once=True)
+    assert [r.getMessage() for r in caplog.records].count('throttled') == 1
+    assert [r.getMessage() for r in caplog.records].count('once') == 1
+    assert caplog.records[0].name == 'chatty'
+
+
+def test_use_sim_time_follows_clock_messages(node_factory) -> None:
+    sim = node_factory('sim_probe', ['--ros-args', '-p', 'use_sim_time:=true'])
+    assert sim.get_clock().ros_time_is_active
+    clock_pub = sim.create_publisher(message_class('rosgraph_msgs/msg/Clock'), '/clock', 10)
+    msg = message_class('rosgraph_msgs/msg/Clock')()
+    msg.clock.sec = 1234
+    for _ in range(50):
+        clock_pub.publish(msg)
+        spin_once(sim, timeout_sec=0.1)
+        if sim.get_clock().now().nanoseconds == 1234 * 10**9:
+            break
+    assert sim.get_clock().now().nanoseconds == 1234 * 10**9
+
+
+def test_timer_fires_at_its_period_without_busy_waiting(node_factory) -> None:
+    import time
+    node = node_factory('timed')
+    calls: list[float] = []
+    node.create_timer(0.05, lambda: calls.append(time.monotonic()))
+    cpu0 = time.process_time()
+    end = time.monotonic() + 0.6
+    while time.monotonic() < end:
+        spin_once(node, timeout_sec=end - time.monotonic())
+    gaps = [b - a for a, b in zip(calls, calls[1:], strict=False)]
+    assert 9 <= len(calls) <= 13
+    assert all(0.03 < g < 0.08 for g in gaps)
+    assert time.process_time() - cpu0 < 0.15

@@ -36,8 +36,13 @@ TOPICS = {
 }
 
 
+def stamp_of(base_ns: int, k: int, index: int, rate: float) -> int:
+    """Receive time of message ``k`` of topic ``index``: on its period, unique per topic."""
+    return base_ns + k * int(1e9 / rate) + index
+
+
 def produce(rec: BagRecorder, topic: str, raw: bytes, index: int, rate: float, end: float,
-            sent: list[int], errors: list[str]) -> None:
+            base_ns: int, sent: list[int], errors: list[str]) -> None:
     """Write ``raw`` at ``rate`` until ``end`` with receive times unique per topic."""
     period = 1.0 / rate
     start = time.monotonic()
@@ -50,7 +55,7 @@ def produce(rec: BagRecorder, topic: str, raw: bytes, index: int, rate: float, e
         if delay > 0:
             time.sleep(delay)  # pacing a producer, not synchronisation
         try:
-            rec.write(topic, raw, 1_000_000_000 * k + index)
+            rec.write(topic, raw, stamp_of(base_ns, k, index, rate))
         except Exception as err:
             errors.append(f'{topic}: {err}')
             return
@@ -64,12 +69,14 @@ def sample_process(proc: psutil.Process, stop: threading.Event, rss: list[int]) 
         rss.append(proc.memory_info().rss)
 
 
-def check(bag: Path, sent: dict[str, list[int]]) -> dict[str, dict[str, int]]:
+def check(bag: Path, sent: dict[str, list[int]], base_ns: int,
+          rate: float) -> dict[str, dict[str, int]]:
     """Per topic: sent, in the bag, missing, duplicated."""
     got: dict[str, list[int]] = {t: [] for t in sent}
+    index = {t: i for i, t in enumerate(sent)}
     with AnyReader([bag]) as reader:
         for conn, stamp, _ in reader.messages():
-            got[conn.topic].append(stamp // 1_000_000_000)
+            got[conn.topic].append((stamp - base_ns - index[conn.topic]) // int(1e9 / rate))
     return {t: {'sent': len(sent[t]), 'in_bag': len(got[t]),
                 'missing': len(set(sent[t]) - set(got[t])),
                 'duplicated': len(got[t]) - len(set(got[t]))} for t in sent}
@@ -91,8 +98,9 @@ def soak(minutes: float, storage: str, rate: float, folder: Path) -> dict[str, o
     sampler.start()
     cpu0, wall0 = proc.cpu_times(), time.monotonic()
     end = wall0 + 60.0 * minutes
+    base_ns = time.time_ns()
     producers = [threading.Thread(target=produce, args=(rec, t, random_cdr(m, rng), i, rate,
-                                                        end, sent[t], errors))
+                                                        end, base_ns, sent[t], errors))
                  for i, (t, m) in enumerate(TOPICS.items())]
     for p in producers:
         p.start()
@@ -104,7 +112,7 @@ def soak(minutes: float, storage: str, rate: float, folder: Path) -> dict[str, o
     stats = rec.close()
     cpu1, wall = proc.cpu_times(), time.monotonic() - wall0
     stop.set()
-    per_topic = check(bag, sent)
+    per_topic = check(bag, sent, base_ns, rate)
     lost = sum(v['missing'] for v in per_topic.values())
     return {
         'storage': storage, 'minutes': minutes, 'rate_hz': rate, 'topics': len(TOPICS),

@@ -121,3 +121,13 @@ def test_physics_config_refuses_bad_values() -> None:
         PhysicsConfig(solver_iterations=0)
     with pytest.raises(SimConfigError, match='time_constant'):
         ServoConfig(time_constant=0.0)
+
+
+def test_quaternion_helpers_match_pybullet(world: World) -> None:
+    from worm_sim.world import quat_mul, quat_rotate
+    c = world.client
+    a = c.getQuaternionFromEuler([0.3, -0.7, 1.1])
+    b = c.getQuaternionFromEuler([-0.2, 0.4, 0.9])
+    assert quat_mul(a, b) == pytest.approx(c.multiplyTransforms([0, 0, 0], a, [0, 0, 0], b)[1])
+    rotated = c.multiplyTransforms([0, 0, 0], a, [0.1, -0.2, 0.3], [0, 0, 0, 1])[0]
+    assert quat_rotate(a, (0.1, -0.2, 0.3)) == pytest.approx(rotated)

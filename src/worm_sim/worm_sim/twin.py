@@ -27,7 +27,7 @@ from worm_sim.config import ControlKind, TwinConfig, TwinMode
 from worm_sim.divergence import DivergenceMonitor, DivergenceReport
 from worm_sim.errors import CommandError, ModeError
 from worm_sim.sensor import RangeReading, RangeSensor
-from worm_sim.world import ContactState, World
+from worm_sim.world import ContactState, quat_rotate, World
 
 
 __all__ = ['JointStateOut', 'Odometry', 'TwinCore', 'TwinOutput']
@@ -178,11 +178,15 @@ class TwinCore:
 
     def odometry(self) -> Odometry:
         """Pose of base_link in odom and its twist in base_link, now."""
-        pos, orn = self.world.base_pose()
-        lin, ang = self.world.base_twist()
-        rot = np.array(self.world.client.getMatrixFromQuaternion(orn.tolist())).reshape(3, 3)
-        return Odometry(tuple(pos.tolist()), tuple(orn.tolist()),  # type: ignore[arg-type]
-                        tuple((rot.T @ lin).tolist()), tuple((rot.T @ ang).tolist()))
+        w = self.world
+        lin, ang = w.client.getBaseVelocity(w.body)
+        origin, orn, com = w._base_frame()
+        arm = [o - c for o, c in zip(origin, com, strict=True)]
+        wx, wy, wz = ang
+        v = [lin[0] + wy * arm[2] - wz * arm[1], lin[1] + wz * arm[0] - wx * arm[2],
+             lin[2] + wx * arm[1] - wy * arm[0]]
+        inv = (-orn[0], -orn[1], -orn[2], orn[3])
+        return Odometry(origin, orn, quat_rotate(inv, v), quat_rotate(inv, ang))  # type: ignore[arg-type]
 
     def close(self) -> None:
         """Release the world."""

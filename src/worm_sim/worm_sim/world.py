@@ -26,7 +26,24 @@ from worm_sim.servo import ServoConfig, ServoDriver
 from worm_sim.urdf import RANGE_LINK, robot_urdf
 
 
-__all__ = ['ContactState', 'PhysicsConfig', 'World']
+__all__ = ['ContactState', 'PhysicsConfig', 'World', 'quat_mul', 'quat_rotate']
+
+
+def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
+    """Hamilton product a ⊗ b of quaternions (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def quat_rotate(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+    """Rotate vector ``v`` by the unit quaternion ``q`` (x, y, z, w)."""
+    x, y, z, w = q
+    vx, vy, vz = v
+    tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
+    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
+            vz + w * tz + x * ty - y * tx)
 
 
 @dataclass(frozen=True)
@@ -110,7 +127,7 @@ class World:
         self.servo = ServoDriver(c, self.body, self.joint_indices, ph.dt,
                                  self.robot.servo.max_speed, self.robot.servo.stall_torque, servo)
         self.servo.command_positions([0.0] * self.robot.n_joints)
-        self._inertial = c.getDynamicsInfo(self.body, -1)[3:5]
+        self._inv_inertial = c.invertTransform(*c.getDynamicsInfo(self.body, -1)[3:5])
         self._masses = np.array([c.getDynamicsInfo(self.body, i)[0] for i in self._links])
 
     def _rest_height(self) -> float:
@@ -182,20 +199,25 @@ class World:
         return self.joint_states()[1]
 
     # -- body ---------------------------------------------------------------------------------
+    def _base_frame(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+        """base_link origin, its quaternion and the COM position, from one PyBullet call."""
+        com_pos, com_orn = self.client.getBasePositionAndOrientation(self.body)
+        t, q = self._inv_inertial
+        offset = quat_rotate(com_orn, t)
+        origin = tuple(p + o for p, o in zip(com_pos, offset, strict=True))
+        return origin, quat_mul(com_orn, q), com_pos
+
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Position and quaternion (x, y, z, w) of ``base_link``'s frame (head tip) in world."""
-        c = self.client
-        com_pos, com_orn = c.getBasePositionAndOrientation(self.body)
-        inv_pos, inv_orn = c.invertTransform(*self._inertial)
-        pos, orn = c.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
-        return np.array(pos), np.array(orn)
+        origin, orn, _ = self._base_frame()
+        return np.array(origin), np.array(orn)
 
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Velocity of ``base_link``'s origin and angular velocity in world [m/s, rad/s]."""
         lin, ang = self.client.getBaseVelocity(self.body)
-        com = np.array(self.client.getBasePositionAndOrientation(self.body)[0])
+        origin, _, com = self._base_frame()
         w = np.array(ang)
-        return np.array(lin) + np.cross(w, self.base_pose()[0] - com), w
+        return np.array(lin) + np.cross(w, np.subtract(origin, com)), w
 
     def link_frames(self) -> np.ndarray:
         """World positions (6 × 3) of the links' frame origins (head tip, then joint axes)."""

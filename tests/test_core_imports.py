@@ -1,0 +1,71 @@
+"""Every pure core imports with rclpy and cyclonedds unavailable; the runtime says why it can't."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+
+SRC = Path(__file__).resolve().parent.parent / 'src'
+#: Modules allowed to need ROS or DDS: node files, the runtime, and CLI verbs that start it.
+RUNTIME = ('worm_common.dds', 'worm_common.ros', 'worm_common.messages')
+
+BLOCKER = '''
+import importlib.abc, sys
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] in ('rclpy', 'cyclonedds'):
+            raise ImportError(f'{name} is blocked for this test')
+        return None
+sys.meta_path.insert(0, Block())
+'''
+
+
+def _core_modules() -> list[str]:
+    names = []
+    for pkg_dir in sorted(SRC.iterdir()):
+        package = pkg_dir / pkg_dir.name
+        if not (package / '__init__.py').is_file():
+            continue
+        for path in sorted(package.rglob('*.py')):
+            rel = path.relative_to(pkg_dir).with_suffix('')
+            module = '.'.join(rel.parts).removesuffix('.__init__')
+            if path.name.endswith('_node.py') or module.startswith(RUNTIME):
+                continue
+            names.append(module)
+    return names
+
+
+def test_every_core_module_imports_without_rclpy_and_cyclonedds() -> None:
+    modules = _core_modules()
+    assert len(modules) > 20
+    code = BLOCKER + ''.join(f'import {m}\n' for m in modules) + "print('ok')"
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == 'ok'
+
+
+@pytest.mark.parametrize(('forced', 'expected'), [
+    ('rclpy', 'WORM_RUNTIME=rclpy but rclpy does not import'),
+    ('dds', 'the DDS backend needs the cyclonedds package'),
+    ('zenoh', "WORM_RUNTIME='zenoh': expected rclpy or dds"),
+])
+def test_forced_runtime_that_cannot_load_fails_with_a_reason(forced: str, expected: str) -> None:
+    code = BLOCKER + 'import worm_common.ros\n'
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=60, env={'WORM_RUNTIME': forced, 'PATH': '/usr/bin:/bin'})
+    assert result.returncode != 0
+    assert expected in result.stderr
+
+
+@pytest.mark.skipif(importlib.util.find_spec('rclpy') is not None, reason='rclpy is installed')
+def test_default_runtime_without_rclpy_is_the_dds_backend() -> None:
+    result = subprocess.run(
+        [sys.executable, '-c', 'import worm_common.ros as r; print(r.BACKEND)'],
+        capture_output=True, text=True, timeout=60)
+    assert result.stdout.strip() == 'dds', result.stderr

@@ -1,0 +1,35 @@
+"""The packages install with plain pip, and the .msg files travel with worm_common."""
+
+from __future__ import annotations
+
+from pathlib import Path
+import subprocess
+import sys
+import zipfile
+
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_worm_common_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> None:
+    result = subprocess.run(
+        [sys.executable, '-m', 'pip', 'wheel', '--no-deps', '-q',
+         '-w', str(tmp_path), str(ROOT / 'src' / 'worm_common')],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    wheel = next(tmp_path.glob('worm_common-*.whl'))
+    names = zipfile.ZipFile(wheel).namelist()
+    msgs = sorted(Path(n).name for n in names if n.startswith('worm_common/interfaces/'))
+    expected = sorted(p.name for p in (ROOT / 'src' / 'worm_msgs' / 'msg').glob('*.msg'))
+    assert msgs == expected
+    assert any(n.endswith('entry_points.txt') for n in names)
+
+
+def test_every_python_package_declares_its_ament_index_marker() -> None:
+    for setup in sorted((ROOT / 'src').glob('*/setup.py')):
+        pkg = setup.parent.name
+        text = setup.read_text()
+        assert (setup.parent / 'resource' / pkg).is_file(), pkg
+        assert "'resource/' + package_name" in text, pkg
+        assert (setup.parent / 'setup.cfg').read_text().count(f'$base/lib/{pkg}') == 2, pkg
+        assert f'<name>{pkg}</name>' in (setup.parent / 'package.xml').read_text(), pkg

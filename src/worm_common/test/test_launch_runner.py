@@ -1,0 +1,193 @@
+"""The launch runner with tiny Python processes: output, signals, failures, respawn."""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+import queue
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import pytest
+
+from worm_common.launch.description import parse_launch
+from worm_common.launch.runner import LaunchRunner, plan_processes, ProcessSpec
+
+
+# Waits until interrupted, then says goodbye; a stand-in for a spinning node.
+SPIN = textwrap.dedent('''
+    import signal, sys, threading
+    done = threading.Event()
+    signal.signal(signal.SIGINT, lambda *a: done.set())
+    print('ready', flush=True)
+    done.wait(60)
+    print('bye', flush=True)
+''')
+
+
+def python(code: str) -> tuple[str, ...]:
+    return (sys.executable, '-c', code)
+
+
+class LineStream(io.TextIOBase):
+    """Text stream that queues complete lines for waiting on them with a timeout."""
+
+    def __init__(self) -> None:
+        self.lines: queue.Queue[str] = queue.Queue()
+        self.seen: list[str] = []
+
+    def write(self, text: str) -> int:
+        for line in text.splitlines():
+            self.lines.put(line)
+        return len(text)
+
+    def wait_for(self, wanted: str, timeout: float = 10.0) -> str:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=deadline - time.monotonic())
+            except queue.Empty:
+                break
+            self.seen.append(line)
+            if wanted in line:
+                return line
+        raise AssertionError(f'no line with {wanted!r} in {self.seen}')
+
+
+def run_in_thread(runner: LaunchRunner) -> tuple[threading.Thread, list[int]]:
+    result: list[int] = []
+    thread = threading.Thread(target=lambda: result.append(runner.run()), daemon=True)
+    thread.start()
+    return thread, result
+
+
+def test_output_lines_are_prefixed_with_the_process_label() -> None:
+    out, err = LineStream(), LineStream()
+    specs = [ProcessSpec('talker-1', python('print("hello"); print("world")')),
+             ProcessSpec('listener-2', python('import sys; print("oops", file=sys.stderr)'))]
+    assert LaunchRunner(specs, out, err).run() == 0
+    assert out.wait_for('[talker-1] hello') == '[talker-1] hello'
+    out.wait_for('[talker-1] world')
+    assert err.wait_for('[listener-2] oops') == '[listener-2] oops'
+    out.wait_for('[INFO] [listener-2]: process has finished cleanly')
+
+
+def test_a_failing_process_stops_the_others_and_fails_the_launch() -> None:
+    out, err = LineStream(), LineStream()
+    specs = [ProcessSpec('spin-1', python(SPIN)),
+             ProcessSpec('crash-2', python('import sys; print("dying"); sys.exit(3)'))]
+    thread, result = run_in_thread(LaunchRunner(specs, out, err, sigint_timeout=5.0))
+    err.wait_for('[ERROR] [crash-2]: process has died')
+    out.wait_for('[spin-1] bye')
+    thread.join(timeout=10)
+    assert result == [1]
+
+
+def test_on_exit_shutdown_stops_the_rest_with_success() -> None:
+    out, err = LineStream(), LineStream()
+    specs = [ProcessSpec('spin-1', python(SPIN)),
+             ProcessSpec('once-2', python('print("done")'), shutdown_on_exit=True)]
+    thread, result = run_in_thread(LaunchRunner(specs, out, err))
+    out.wait_for('[spin-1] bye')
+    thread.join(timeout=10)
+    assert result == [0]
+
+
+def test_sigterm_escalates_when_a_process_ignores_sigint() -> None:
+    stubborn = ('import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); '
+                'print("ready", flush=True); time.sleep(60)')
+    out, err = LineStream(), LineStream()
+    runner = LaunchRunner([ProcessSpec('stubborn-1', python(stubborn))], out, err,
+                          sigint_timeout=0.5)
+    thread, result = run_in_thread(runner)
+    out.wait_for('[stubborn-1] ready')
+    started = time.monotonic()
+    runner._on_signal(signal.SIGINT, None)
+    err.wait_for('escalating to SIGTERM')
+    thread.join(timeout=10)
+    assert result == [0]
+    assert time.monotonic() - started < 5
+
+
+def test_respawn_restarts_a_process_until_shutdown() -> None:
+    out, err = LineStream(), LineStream()
+    specs = [ProcessSpec('flaky-1', python('print("run")'), respawn=True, respawn_delay=0.0),
+             ProcessSpec('spin-2', python(SPIN))]
+    runner = LaunchRunner(specs, out, err)
+    thread, result = run_in_thread(runner)
+    for _ in range(3):
+        out.wait_for('[flaky-1] run')
+    runner._on_signal(signal.SIGINT, None)  # what the SIGINT handler does in the main thread
+    out.wait_for('[spin-2] bye')
+    thread.join(timeout=10)
+    assert result == [0]
+
+
+def test_processes_that_cannot_start_fail_the_launch() -> None:
+    out, err = LineStream(), LineStream()
+    specs = [ProcessSpec('ghost-1', ('/nonexistent/worm-binary',))]
+    assert LaunchRunner(specs, out, err).run() == 1
+    err.wait_for('[ERROR] [ghost-1]: cannot start')
+
+
+RUNNER_SCRIPT = textwrap.dedent('''
+    import sys
+    from worm_common.launch.runner import LaunchRunner, ProcessSpec
+    spin = sys.argv[1]
+    specs = [ProcessSpec(f'spin-{i}', (sys.executable, '-c', spin)) for i in (1, 2)]
+    sys.exit(LaunchRunner(specs, sigint_timeout=5.0).run())
+''')
+
+
+def test_sigint_to_the_runner_reaches_children_and_exits_zero() -> None:
+    proc = subprocess.Popen([sys.executable, '-c', RUNNER_SCRIPT, SPIN], stdout=subprocess.PIPE,
+                            text=True, env={**os.environ, 'PYTHONUNBUFFERED': '1'})
+    assert proc.stdout is not None
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(x) for x in proc.stdout], daemon=True).start()
+    ready = set()
+    deadline = time.monotonic() + 15
+    while len(ready) < 2:
+        line = lines.get(timeout=max(0.1, deadline - time.monotonic()))
+        if line.endswith('] ready\n'):
+            ready.add(line.split(']')[0])
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=10) == 0
+    rest = []
+    while not lines.empty():
+        rest.append(lines.get())
+    assert any('[spin-1] bye' in line for line in rest)
+    assert any('[spin-2] bye' in line for line in rest)
+
+
+def test_plan_processes_labels_and_builds_worm_run_commands(tmp_path: Path) -> None:
+    params = tmp_path / 'p.yaml'
+    params.write_text('/**:\n  ros__parameters: {a: 1}\n')
+    text = (f'launch:\n- node: {{pkg: worm_sim, exec: twin, name: twin, param: [{{from: '
+            f'{params}}}, {{from: {tmp_path}/missing.yaml}}]}}\n'
+            '- node: {pkg: worm_gait, exec: planner, exec_name: gait}\n')
+    warnings: list[str] = []
+    specs = plan_processes(parse_launch(text, {}), warn=warnings.append)
+    assert [s.label for s in specs] == ['twin-1', 'gait-2']
+    assert specs[0].argv[1:6] == ('-m', 'worm_common.verbs.run', 'worm_sim', 'twin',
+                                  '--ros-args')
+    assert '--params-file' in specs[0].argv and str(params) in specs[0].argv
+    assert not any('missing.yaml' in a for a in specs[0].argv)
+    assert 'Parameter file path is not a file' in warnings[0]
+
+
+def test_plan_processes_accepts_a_command_hook() -> None:
+    plan = parse_launch('launch:\n- node: {pkg: p, exec: x, name: n}\n', {})
+    specs = plan_processes(plan, command=lambda node: ['echo', *node.node_argv()])
+    assert specs[0].argv == ('echo', '--ros-args', '-r', '__node:=n')
+
+
+@pytest.mark.parametrize('code', [0, 4])
+def test_exit_code_reflects_a_lone_process(code: int) -> None:
+    specs = [ProcessSpec('one-1', python(f'raise SystemExit({code})'))]
+    assert LaunchRunner(specs, LineStream(), LineStream()).run() == (1 if code else 0)

@@ -159,3 +159,9 @@ def test_overrides_report_unreadable_file(tmp_path: Path) -> None:
     args, _ = parse_ros_args(['--ros-args', '--params-file', str(tmp_path / 'gone.yaml')])
     with pytest.raises(ParameterError, match='gone.yaml'):
         parameter_overrides(args, '/x')
+
+
+def test_rule_overrides_a_node_entry_listed_before_its_first_wildcard_use(tmp_path: Path) -> None:
+    path = write(tmp_path, '/worm/planner:\n  ros__parameters: {rate: 10}\n')
+    args, _ = parse_ros_args(['--ros-args', '--params-file', str(path), '-p', 'rate:=5'])
+    assert parameter_overrides(args, '/worm/planner') == {'rate': 5}

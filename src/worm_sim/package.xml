@@ -8,6 +8,8 @@
   <license>Apache-2.0</license>
 
   <exec_depend>worm_common</exec_depend>
+  <exec_depend>worm_gait</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
 

@@ -36,6 +36,7 @@ setup(
         'console_scripts': [
         ],
         'worm.verbs': [
+            'bus = worm_driver.verbs.bus:register',
         ],
     },
 )

@@ -123,6 +123,8 @@ class Collected:
     frames: list[Frame] = field(default_factory=list)
     corrupt: int = 0
     received_bytes: int = 0
+    #: Bytes that were not part of any valid frame (garbage, collisions).
+    stray_bytes: int = 0
 
 
 class Bus:
@@ -190,6 +192,7 @@ class Bus:
             self._send(request)
             self.counters.requests += 1
             deadline = self._clock() + window
+            skipped = self._reader.skipped_bytes
             while (frame := self._next_frame(deadline, 10, result)) is not None:
                 if self._is_echo(frame):
                     continue
@@ -198,6 +201,7 @@ class Bus:
                     result.frames.append(frame)
                 else:
                     self.counters.unexpected += 1
+            result.stray_bytes = self._reader.skipped_bytes - skipped + self._reader.buffered
         return result
 
     def close(self) -> None:

@@ -268,10 +268,10 @@ def set_id(bus: Bus, new_id: int, window: float = 0.05) -> int:
     """
     _check('new servo ID', new_id, 0, MAX_ID)
     heard = bus.collect(BROADCAST_ID, C.ID_READ, window)
-    if len(heard.frames) != 1 or heard.corrupt:
+    if len(heard.frames) != 1 or heard.corrupt or heard.stray_bytes:
         raise DuplicateIdError(
-            f'set-id needs exactly one servo on the bus; {len(heard.frames)} answered and '
-            f'{heard.corrupt} corrupt frame(s) were heard')
+            f'set-id needs exactly one servo on the bus; {len(heard.frames)} answered, '
+            f'{heard.corrupt} corrupt frame(s) and {heard.stray_bytes} stray byte(s) were heard')
     old = heard.frames[0].servo_id
     Servo(bus, old).write_id(new_id)
     try:

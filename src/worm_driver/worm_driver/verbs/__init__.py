@@ -1,0 +1,1 @@
+"""``worm bus`` and its subcommands."""

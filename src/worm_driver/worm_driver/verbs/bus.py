@@ -1,0 +1,221 @@
+"""
+``worm bus``: scan, read, move, set-id, calibrate-home, monitor and emulate an LX-16A bus.
+
+Every subcommand but ``emulate`` opens ``--port`` (default ``/dev/ttyUSB0``) at ``--baud``.
+``emulate`` serves a virtual bus on a pty linked at ``--link`` and prints the path when ready;
+SIGUSR1 unplugs it and SIGUSR2 plugs it back in; SIGINT or SIGTERM stop it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import threading
+import time
+from typing import Any, Callable
+
+import yaml
+
+from worm_driver.bus import Bus, BusSettings, EchoMode
+from worm_driver.errors import BusError, EmulatorError, PortError
+from worm_driver.mapping import JointMapping
+from worm_driver.servo import read_registers, scan, Servo, set_id
+
+
+__all__ = ['parse_ids', 'register']
+
+
+def parse_ids(text: str) -> tuple[int, ...]:
+    """IDs from ``1,2,5`` or ``0-253`` (or a mix); EmulatorError names a bad item."""
+    ids: list[int] = []
+    for item in filter(None, (s.strip() for s in text.split(','))):
+        lo, sep, hi = item.partition('-')
+        try:
+            ids += list(range(int(lo), int(hi) + 1)) if sep else [int(item)]
+        except ValueError:
+            raise EmulatorError(f'servo IDs {text!r}: {item!r} is not an ID or a range') from None
+    bad = [i for i in ids if not 0 <= i <= 253]
+    if bad or not ids:
+        raise EmulatorError(f'servo IDs {text!r}: need IDs in 0..253, got {bad or "none"}')
+    return tuple(ids)
+
+
+def _open(args: argparse.Namespace) -> Bus:
+    import serial
+
+    try:
+        port = serial.Serial(args.port, args.baud, timeout=args.timeout)
+    except (serial.SerialException, OSError, ValueError) as err:
+        raise PortError(f'cannot open {args.port}: {err}') from err
+    return Bus(port, BusSettings(args.timeout, args.retries, EchoMode(args.echo)))
+
+
+def _with_bus(run: Callable[[Bus, argparse.Namespace], int]) -> Callable[[argparse.Namespace],
+                                                                         int]:
+    def func(args: argparse.Namespace) -> int:
+        bus = _open(args)
+        try:
+            return run(bus, args)
+        finally:
+            bus.close()
+    return func
+
+
+def _scan(bus: Bus, args: argparse.Namespace) -> int:
+    result = scan(bus, args.ids, timeout=args.timeout, retries=args.retries)
+    for sid in result.present:
+        note = '  DUPLICATE: replies collide, more than one servo has this ID' \
+            if sid in result.duplicates else ''
+        print(f'{sid}{note}')
+    if not result.present:
+        print('no servo answered', file=sys.stderr)
+    return 0 if result.present and not result.duplicates else 1
+
+
+def _read(bus: Bus, args: argparse.Namespace) -> int:
+    rows: dict[int, Any] = {}
+    for sid in args.ids:
+        try:
+            rows[sid] = read_registers(Servo(bus, sid)).as_dict()
+        except BusError as err:
+            rows[sid] = {'error': str(err)}
+    if args.json:
+        print(json.dumps({str(k): v for k, v in rows.items()}, indent=2))
+    else:
+        for sid, regs in rows.items():
+            print(f'servo {sid}:')
+            for key, value in regs.items():
+                print(f'  {key:18} {value}')
+    return 0 if all('error' not in r for r in rows.values()) else 1
+
+
+def _move(bus: Bus, args: argparse.Namespace) -> int:
+    units = args.position
+    if args.radians:
+        units = JointMapping.from_robot().by_id(args.id).to_units(float(args.position))
+    Servo(bus, args.id).move(int(units), args.time_ms)
+    print(f'servo {args.id}: moving to {int(units)} units over {args.time_ms} ms')
+    return 0
+
+
+def _set_id(bus: Bus, args: argparse.Namespace) -> int:
+    old = set_id(bus, args.new_id)
+    print(f'servo {old} is now servo {args.new_id}')
+    return 0
+
+
+def _calibrate_home(bus: Bus, args: argparse.Namespace) -> int:
+    homes = [Servo(bus, sid).position() for sid in args.ids]
+    text = yaml.safe_dump({'bus': {'ros__parameters': {'ids': list(args.ids), 'homes': homes}}},
+                          default_flow_style=None, sort_keys=False)
+    if args.output:
+        with open(args.output, 'w', encoding='utf-8') as f:
+            f.write(text)
+        print(f'homes {homes} written to {args.output}')
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _monitor(bus: Bus, args: argparse.Namespace) -> int:
+    n = 0
+    clear = sys.stdout.isatty()
+    while args.count <= 0 or n < args.count:
+        lines = [f'{"id":>3} {"pos":>5} {"temp":>5} {"volt":>6} {"load":>5}  error']
+        for sid in args.ids:
+            s = Servo(bus, sid)
+            try:
+                lines.append(f'{sid:>3} {s.position():>5} {s.temperature():>4}C '
+                             f'{s.voltage() / 1000:>5.2f}V {str(s.is_loaded()):>5}')
+            except BusError as err:
+                lines.append(f'{sid:>3} {"-":>5} {"-":>5} {"-":>6} {"-":>5}  {err}')
+        print(('\x1b[H\x1b[2J' if clear else '') + '\n'.join(lines), flush=True)
+        n += 1
+        if args.count <= 0 or n < args.count:
+            time.sleep(args.period)
+    return 0
+
+
+def _emulate(args: argparse.Namespace) -> int:
+    from worm_driver.virtual import parse_faults, VirtualBus
+    from worm_driver.virtual.server import install_signal_handlers
+
+    faults = parse_faults(args.fault or '')
+    stop = threading.Event()
+    with VirtualBus(args.link, args.ids, echo=args.echo, wire_timing=args.wire_timing,
+                    faults=faults, reply_latency=args.latency, baud=args.baud) as vbus:
+        install_signal_handlers(vbus)
+        signal.signal(signal.SIGTERM, lambda *_: stop.set())
+        print(vbus.link, flush=True)
+        try:
+            while not stop.wait(0.2):
+                pass
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def _port_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument('--port', default='/dev/ttyUSB0', help='serial port (default /dev/ttyUSB0)')
+    p.add_argument('--baud', type=int, default=115200, help='baud rate (default 115200)')
+    p.add_argument('--timeout', type=float, default=0.05, help='reply timeout [s]')
+    p.add_argument('--retries', type=int, default=2, help='extra attempts per read')
+    p.add_argument('--echo', choices=[e.value for e in EchoMode], default='auto',
+                   help='echo handling of the adapter (default auto)')
+
+
+def _ids_arg(p: argparse.ArgumentParser, default: str) -> None:
+    p.add_argument('--ids', type=parse_ids, default=parse_ids(default),
+                   help=f'servo IDs, e.g. 1,2,3 or 1-5 (default {default})')
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``worm bus`` and its subcommands."""
+    bus = subparsers.add_parser(
+        'bus', help='LX-16A bus tools',
+        description='Scan, read, move, renumber, calibrate, monitor or emulate an LX-16A bus.')
+    sub = bus.add_subparsers(dest='bus_command', metavar='SUBCOMMAND', required=True)
+    p = sub.add_parser('scan', help='list the IDs that answer, flag duplicates')
+    _port_args(p)
+    _ids_arg(p, '0-253')
+    p.set_defaults(func=_with_bus(_scan))
+    p = sub.add_parser('read', help='every register of every servo')
+    _port_args(p)
+    _ids_arg(p, '1-5')
+    p.add_argument('--json', action='store_true', help='print JSON')
+    p.set_defaults(func=_with_bus(_read))
+    p = sub.add_parser('move', help='move one servo')
+    _port_args(p)
+    p.add_argument('id', type=int)
+    p.add_argument('position', type=float, help='units 0..1000 (or radians with --radians)')
+    p.add_argument('--time-ms', type=int, default=1000)
+    p.add_argument('--radians', action='store_true', help='position is a joint angle [rad]')
+    p.set_defaults(func=_with_bus(_move))
+    p = sub.add_parser('set-id', help='renumber the only servo on the bus')
+    _port_args(p)
+    p.add_argument('new_id', type=int)
+    p.set_defaults(func=_with_bus(_set_id))
+    p = sub.add_parser('calibrate-home', help='write the current positions as node homes')
+    _port_args(p)
+    _ids_arg(p, '1-5')
+    p.add_argument('--output', '-o', help='params YAML to write (default: stdout)')
+    p.set_defaults(func=_with_bus(_calibrate_home))
+    p = sub.add_parser('monitor', help='live table of positions, temperatures, voltages')
+    _port_args(p)
+    _ids_arg(p, '1-5')
+    p.add_argument('--count', type=int, default=0, help='stop after N refreshes (0: never)')
+    p.add_argument('--period', type=float, default=0.5, help='seconds between refreshes')
+    p.set_defaults(func=_with_bus(_monitor))
+    p = sub.add_parser('emulate', help='serve a virtual LX-16A bus on a pty')
+    p.add_argument('--link', required=True, help='path of the symlink to the pty')
+    p.add_argument('--baud', type=int, default=115200, help='baud of the wire timing')
+    _ids_arg(p, '1,2,3,4,5')
+    p.add_argument('--echo', action='store_true', help='echo the host bytes (one-wire adapter)')
+    p.add_argument('--wire-timing', action='store_true', help='byte time and reply latency')
+    p.add_argument('--latency', type=float, default=0.0001, help='reply latency [s]')
+    p.add_argument('--fault', help='faults, e.g. drop=0.1,missing=3 (see docs/driver.md)')
+    p.set_defaults(func=_emulate)
+
+

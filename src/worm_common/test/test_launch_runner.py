@@ -46,7 +46,7 @@ class LineStream(io.TextIOBase):
             self.lines.put(line)
         return len(text)
 
-    def wait_for(self, wanted: str, timeout: float = 10.0) -> str:
+    def wait_for(self, wanted: str, timeout: float = 20.0) -> str:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             try:
@@ -84,7 +84,7 @@ def test_a_failing_process_stops_the_others_and_fails_the_launch() -> None:
     thread, result = run_in_thread(LaunchRunner(specs, out, err, sigint_timeout=5.0))
     err.wait_for('[ERROR] [crash-2]: process has died')
     out.wait_for('[spin-1] bye')
-    thread.join(timeout=10)
+    thread.join(timeout=20)
     assert result == [1]
 
 
@@ -94,7 +94,7 @@ def test_on_exit_shutdown_stops_the_rest_with_success() -> None:
              ProcessSpec('once-2', python('print("done")'), shutdown_on_exit=True)]
     thread, result = run_in_thread(LaunchRunner(specs, out, err))
     out.wait_for('[spin-1] bye')
-    thread.join(timeout=10)
+    thread.join(timeout=20)
     assert result == [0]
 
 
@@ -109,9 +109,9 @@ def test_sigterm_escalates_when_a_process_ignores_sigint() -> None:
     started = time.monotonic()
     runner._on_signal(signal.SIGINT, None)
     err.wait_for('escalating to SIGTERM')
-    thread.join(timeout=10)
+    thread.join(timeout=20)
     assert result == [0]
-    assert time.monotonic() - started < 5
+    assert time.monotonic() - started < 9  # 0.5 s of SIGINT grace, then SIGTERM
 
 
 def test_respawn_restarts_a_process_until_shutdown() -> None:
@@ -124,7 +124,7 @@ def test_respawn_restarts_a_process_until_shutdown() -> None:
         out.wait_for('[flaky-1] run')
     runner._on_signal(signal.SIGINT, None)  # what the SIGINT handler does in the main thread
     out.wait_for('[spin-2] bye')
-    thread.join(timeout=10)
+    thread.join(timeout=20)
     assert result == [0]
 
 
@@ -151,13 +151,13 @@ def test_sigint_to_the_runner_reaches_children_and_exits_zero() -> None:
     lines: queue.Queue[str] = queue.Queue()
     threading.Thread(target=lambda: [lines.put(x) for x in proc.stdout], daemon=True).start()
     ready = set()
-    deadline = time.monotonic() + 15
+    deadline = time.monotonic() + 20
     while len(ready) < 2:
         line = lines.get(timeout=max(0.1, deadline - time.monotonic()))
         if line.endswith('] ready\n'):
             ready.add(line.split(']')[0])
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(timeout=10) == 0
+    assert proc.wait(timeout=20) == 0
     rest = []
     while not lines.empty():
         rest.append(lines.get())

@@ -6,6 +6,9 @@
 - ``worm sim surfaces [--step M] [--cycles N] [--json]``: Table 6.2 in the sim.
 - ``worm sim steps [--surface S] [--cycles N] [--json]``: Table 6.1 in the sim.
 - ``worm sim convergence [--json]``: the solver study behind the default physics settings.
+
+PyBullet (and everything importing it) is imported inside the sub-commands, so loading this verb
+module, as every ``worm`` command does, stays light and silent.
 """
 
 from __future__ import annotations
@@ -15,11 +18,13 @@ from dataclasses import asdict
 import json
 import math
 import sys
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
-from worm_sim.experiments import convergence_study, mean_abs_error, steps_table, surfaces_table
 from worm_sim.urdf import robot_urdf, source_urdf_path, write_urdf
-from worm_sim.world import PhysicsConfig
+
+
+if TYPE_CHECKING:
+    from worm_sim.world import PhysicsConfig
 
 
 __all__ = ['register']
@@ -29,7 +34,11 @@ CONVERGENCE_GRID = [(240, 50), (240, 100), (240, 200), (500, 100), (500, 200), (
 
 
 def _physics(args: argparse.Namespace) -> PhysicsConfig:
-    return PhysicsConfig(rate=args.rate, solver_iterations=args.iterations)
+    from worm_sim.world import PhysicsConfig
+    default = PhysicsConfig()
+    return PhysicsConfig(rate=default.rate if args.rate is None else args.rate,
+                         solver_iterations=(default.solver_iterations if args.iterations is None
+                                            else args.iterations))
 
 
 def _dump(rows: list[Any], extra: dict[str, Any] | None = None) -> None:
@@ -48,6 +57,7 @@ def _urdf(args: argparse.Namespace) -> int:
 
 
 def _surfaces(args: argparse.Namespace) -> int:
+    from worm_sim.experiments import surfaces_table
     rows = surfaces_table(args.step, args.cycles, args.phase_time, _physics(args))
     if args.json:
         _dump(rows)
@@ -64,6 +74,7 @@ def _surfaces(args: argparse.Namespace) -> int:
 
 
 def _steps(args: argparse.Namespace) -> int:
+    from worm_sim.experiments import mean_abs_error, steps_table
     rows = steps_table(args.surface, args.cycles, args.phase_time, _physics(args))
     ours, isaac = mean_abs_error(rows)
     if args.json:
@@ -82,6 +93,7 @@ def _steps(args: argparse.Namespace) -> int:
 
 
 def _convergence(args: argparse.Namespace) -> int:
+    from worm_sim.experiments import convergence_study
     rows = convergence_study(CONVERGENCE_GRID, step=args.step, cycles=args.cycles)
     if args.json:
         _dump(rows)
@@ -97,9 +109,10 @@ def _convergence(args: argparse.Namespace) -> int:
 def _run_options(p: argparse.ArgumentParser, cycles: int) -> None:
     p.add_argument('--cycles', type=int, default=cycles, help='gait cycles per run')
     p.add_argument('--phase-time', type=float, default=1.0, help='seconds per transition')
-    p.add_argument('--rate', type=float, default=PhysicsConfig.rate, help='physics rate [Hz]')
-    p.add_argument('--iterations', type=int, default=PhysicsConfig.solver_iterations,
-                   help='solver iterations')
+    p.add_argument('--rate', type=float, default=None,
+                   help='physics rate [Hz] (default: PhysicsConfig, 1 kHz)')
+    p.add_argument('--iterations', type=int, default=None,
+                   help='solver iterations (default: PhysicsConfig, 200)')
     p.add_argument('--json', action='store_true', help='print JSON')
 
 

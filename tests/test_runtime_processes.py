@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 import signal
+import sys
 
 import pytest
 
@@ -77,3 +78,27 @@ def test_node_exits_zero_on_signal_after_shutdown_hooks(procs: ProcessGroup, sig
     assert talker.wait() == 0
     assert 'talker shutting down after' in talker.output
     assert 'Traceback' not in talker.output
+
+
+NODE_LISTER = '''
+import time
+from worm_common import ros
+ros.init(args=[])
+node = ros.Node('lister')
+end = time.monotonic() + 15
+while time.monotonic() < end:
+    names = node.get_node_names_and_namespaces()
+    if ('talker', '/robot') in names:
+        break
+    ros.spin_once(node, timeout_sec=0.1)
+print('nodes', sorted(names))
+node.destroy_node()
+ros.try_shutdown()
+'''
+
+
+def test_nodes_of_another_process_are_listed_from_ros_discovery_info(
+        procs: ProcessGroup) -> None:
+    procs.python('talker', TALKER, '--ros-args', '-r', '__ns:=/robot').wait_for('talker up')
+    lister = procs.start('lister', [sys.executable, '-c', NODE_LISTER])
+    lister.wait_for(r"nodes .*\('talker', '/robot'\)")

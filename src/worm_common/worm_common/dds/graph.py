@@ -12,6 +12,7 @@ from typing import Any
 
 from cyclonedds.builtin import (
     BuiltinDataReader,
+    BuiltinTopicDcpsParticipant,
     BuiltinTopicDcpsPublication,
     BuiltinTopicDcpsSubscription,
 )
@@ -21,7 +22,7 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
-from worm_common.dds.qos import DurabilityPolicy, QoSProfile, to_cyclone
+from worm_common.dds.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_cyclone
 from worm_common.dds.typesupport import message_class, type_hash
 from worm_common.interfaces import normalize_type_name
 
@@ -63,7 +64,12 @@ class Graph:
         topic = Topic(participant, 'ros_discovery_info', info_cls)
         self._info_writer = DataWriter(participant, topic,
                                        qos=to_cyclone(profile, type_hash(_INFO_TYPE), writer=True))
-        self._info_reader = DataReader(participant, topic, qos=to_cyclone(profile))
+        # rmw_cyclonedds reads this keyless topic with KEEP_ALL: every participant's snapshot
+        # shares one instance, so a depth-1 reader would keep only the latest participant's.
+        self._info_reader = DataReader(participant, topic, qos=to_cyclone(QoSProfile(
+            history=HistoryPolicy.KEEP_ALL, durability=DurabilityPolicy.TRANSIENT_LOCAL)))
+        self._participants = BuiltinDataReader(participant, BuiltinTopicDcpsParticipant)
+        self._participants_alive = ReadCondition(self._participants, _ALIVE)
         self._info_cls = info_cls
         self._remote: dict[bytes, list[tuple[str, str]]] = {}
 
@@ -88,7 +94,7 @@ class Graph:
             nodes = [node_cls(node_namespace=n.namespace, node_name=n.name,
                               reader_gid_seq=[_gid(g) for g in n.readers],
                               writer_gid_seq=[_gid(g) for g in n.writers]) for n in self._nodes]
-        info = self._info_cls(gid=_gid(self._participant.guid.bytes),
+        info = self._info_cls(gid=_gid(self._participant.get_guid().bytes),
                               node_entities_info_seq=nodes)
         self._info_writer.write(info)
 
@@ -124,14 +130,15 @@ class Graph:
 
     def node_names_and_namespaces(self) -> list[tuple[str, str]]:
         """Every node announced on ros_discovery_info in the domain, ours included."""
-        for sample in self._info_reader.read(N=100000, condition=ReadCondition(
-                self._info_reader, _ALIVE)):
-            if not hasattr(sample, 'gid'):
+        for sample in self._info_reader.take(N=100000):
+            if not sample.sample_info.valid_data:
                 continue
             key = bytes(sample.gid.data)
             self._remote[key] = [(n.node_name, n.node_namespace)
                                  for n in sample.node_entities_info_seq]
-        names = {pair for nodes in self._remote.values() for pair in nodes}
+        alive = {p.key.bytes for p in self._participants.read(
+            N=100000, condition=self._participants_alive) if hasattr(p, 'key')}
+        names = {pair for key, nodes in self._remote.items() if key in alive for pair in nodes}
         with self._lock:
             names.update((n.name, n.namespace) for n in self._nodes)
         return sorted(names)

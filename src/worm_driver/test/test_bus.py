@@ -247,3 +247,16 @@ def test_bus_turns_transport_os_errors_into_port_errors():
     bus = Bus(_DeadPort())
     with pytest.raises(PortError, match='Input/output error'):
         bus.write(1, Command.MOVE_STOP)
+
+
+@pytest.mark.parametrize('echo', [False, True])
+def test_write_many_sends_frames_back_to_back_and_drops_their_echoes(make_bus, wait_for, echo):
+    bus, vbus = make_bus(mode=EchoMode.ON if echo else EchoMode.AUTO, echo=echo)
+    bus.write_many([(1, Command.MOVE_TIME_WAIT_WRITE, (600, 0)),
+                    (2, Command.MOVE_TIME_WAIT_WRITE, (500, 0)),
+                    (BROADCAST_ID, Command.MOVE_START, ())])
+    assert bus.counters.writes == 3
+    assert (bus.counters.echoes, bus.counters.missing_echoes) == ((3, 0) if echo else (0, 0))
+    assert wait_for(lambda: vbus.servo(1).last_start is not None
+                    and vbus.servo(1).last_start == vbus.servo(2).last_start)
+    assert Servo(bus, 1).read_preset() == (600, 0) and Servo(bus, 2).position() in range(415, 501)

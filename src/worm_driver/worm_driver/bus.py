@@ -13,7 +13,7 @@ is dropped as an echo). Every failure is a typed :class:`BusError` and is counte
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 import threading
@@ -139,7 +139,7 @@ class Bus:
         self._lock = threading.RLock()
         kind = FrameKind.REPLY if self.settings.echo is EchoMode.OFF else FrameKind.ANY
         self._reader = FrameReader(kind)
-        self._sent: deque[bytes] = deque(maxlen=8)
+        self._sent: deque[bytes] = deque(maxlen=16)
         self._timeout_set: float | None = None
 
     def write(self, servo_id: int, command: Command, *values: int) -> None:
@@ -151,6 +151,18 @@ class Bus:
             self.counters.writes += 1
             if self.settings.echo is EchoMode.ON:
                 self._await_echo(request)
+
+    def write_many(self, commands: Sequence[tuple[int, Command, tuple[int, ...]]]) -> None:
+        """Send several no-reply commands ``(id, command, values)`` back to back in one write."""
+        frames = [encode_frame(i, c, pack_params(c, v)) for i, c, v in commands]
+        with self._lock:
+            self._flush()
+            self._sent.extend(frames)
+            self._send(b''.join(frames))
+            self.counters.writes += len(frames)
+            if self.settings.echo is EchoMode.ON:
+                for frame in frames:
+                    self._await_echo(frame)
 
     def read(self, servo_id: int, command: Command, *, timeout: float | None = None,
              retries: int | None = None) -> tuple[int, ...]:

@@ -23,7 +23,7 @@ from worm_driver.config import DriverConfig, MoveTimePolicy, SafeAction
 from worm_driver.errors import BusError, CommandError, DriverError, PortError
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
 from worm_driver.protocol import BROADCAST_ID, Command, millivolts_to_volts
-from worm_driver.servo import move_start_all, Servo, stop_all
+from worm_driver.servo import Servo, stop_all
 
 
 __all__ = ['BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample', 'open_serial']
@@ -230,6 +230,7 @@ class BusDriver:
         """Preset every joint (unnamed ones keep their target) and start them together."""
         if self._bus is None:
             return
+        batch: list[tuple[int, Command, tuple[int, ...]]] = []
         started: list[int] = []
         for servo_id in self.mapping.ids:
             status = self._status[servo_id]
@@ -237,17 +238,18 @@ class BusDriver:
             if status.safe or units is None:
                 continue
             self._targets[servo_id] = units
-            servo = Servo(self._bus, servo_id)
             if not self._load_sent[servo_id]:
-                servo.set_loaded(True)
-                self._load_sent[servo_id] = True
-            servo.preset_move(min(max(units, 0), 1000), time_ms)
+                batch.append((servo_id, Command.LOAD_OR_UNLOAD_WRITE, (1,)))
+            units = min(max(units, 0), 1000)
+            batch.append((servo_id, Command.MOVE_TIME_WAIT_WRITE, (units, time_ms)))
             started.append(servo_id)
         if len(started) == len(self.mapping.ids):
-            move_start_all(self._bus)
+            batch.append((BROADCAST_ID, Command.MOVE_START, ()))
         else:  # a broadcast would also start the stale preset of a skipped servo
-            for servo_id in started:
-                Servo(self._bus, servo_id).start()
+            batch += [(servo_id, Command.MOVE_START, ()) for servo_id in started]
+        self._bus.write_many(batch)
+        for servo_id in started:
+            self._load_sent[servo_id] = True
 
     def _watchdog(self, now: float) -> None:
         if self._mode is not DriverState.ACTIVE or self._last_command is None:

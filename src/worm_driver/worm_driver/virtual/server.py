@@ -33,7 +33,7 @@ from worm_driver.virtual.model import VirtualServo
 
 __all__ = ['VirtualBus', 'install_signal_handlers']
 
-_SPIN = 0.0005  # wait the last half millisecond of a scheduled write by spinning
+_SPIN = 0.001  # with wire timing, wait the last millisecond before a scheduled write by spinning
 
 
 def _home_positions() -> dict[int, int]:
@@ -196,7 +196,7 @@ class VirtualBus:
         wait = self._pending[0][0] - self.clock()
         if wait < _SPIN:
             while self._pending[0][0] > self.clock():
-                pass
+                time.sleep(0)  # spin, but let other threads have the GIL
             return 0.0
         return min(wait - _SPIN, 0.1)
 

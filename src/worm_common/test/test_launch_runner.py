@@ -21,17 +21,27 @@ from worm_common.launch.runner import LaunchRunner, plan_processes, ProcessSpec
 
 # Waits until interrupted, then says goodbye; a stand-in for a spinning node.
 SPIN = textwrap.dedent('''
-    import signal, sys, threading
+    import pathlib, signal, sys, threading
     done = threading.Event()
     signal.signal(signal.SIGINT, lambda *a: done.set())
+    if len(sys.argv) > 1:
+        pathlib.Path(sys.argv[1]).touch()
     print('ready', flush=True)
     done.wait(60)
     print('bye', flush=True)
 ''')
 
 
-def python(code: str) -> tuple[str, ...]:
-    return (sys.executable, '-c', code)
+def python(code: str, *args: str) -> tuple[str, ...]:
+    return (sys.executable, '-c', code, *args)
+
+
+def after(flag: Path, code: str) -> str:
+    """``code`` run once ``flag`` exists: a process that acts only when a spinner is up."""
+    return (f'import pathlib, time\nflag = pathlib.Path({str(flag)!r})\n'
+            'deadline = time.monotonic() + 20\n'
+            'while not flag.exists() and time.monotonic() < deadline:\n'
+            '    time.sleep(0.01)\n' + code)
 
 
 class LineStream(io.TextIOBase):
@@ -46,17 +56,18 @@ class LineStream(io.TextIOBase):
             self.lines.put(line)
         return len(text)
 
-    def wait_for(self, wanted: str, timeout: float = 20.0) -> str:
+    def wait_for(self, wanted: str, count: int = 1, timeout: float = 20.0) -> str:
+        """First line holding ``wanted`` once ``count`` such lines have arrived, in any order."""
         deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
+        while True:
+            matching = [line for line in self.seen if wanted in line]
+            if len(matching) >= count:
+                return matching[0]
             try:
-                line = self.lines.get(timeout=deadline - time.monotonic())
+                self.seen.append(self.lines.get(timeout=max(0.0, deadline - time.monotonic())))
             except queue.Empty:
-                break
-            self.seen.append(line)
-            if wanted in line:
-                return line
-        raise AssertionError(f'no line with {wanted!r} in {self.seen}')
+                raise AssertionError(f'{count} line(s) with {wanted!r} not in {self.seen}'
+                                     ) from None
 
 
 def run_in_thread(runner: LaunchRunner) -> tuple[threading.Thread, list[int]]:
@@ -77,10 +88,11 @@ def test_output_lines_are_prefixed_with_the_process_label() -> None:
     out.wait_for('[INFO] [listener-2]: process has finished cleanly')
 
 
-def test_a_failing_process_stops_the_others_and_fails_the_launch() -> None:
+def test_a_failing_process_stops_the_others_and_fails_the_launch(tmp_path: Path) -> None:
     out, err = LineStream(), LineStream()
-    specs = [ProcessSpec('spin-1', python(SPIN)),
-             ProcessSpec('crash-2', python('import sys; print("dying"); sys.exit(3)'))]
+    flag = tmp_path / 'ready'
+    specs = [ProcessSpec('spin-1', python(SPIN, str(flag))),
+             ProcessSpec('crash-2', python(after(flag, 'print("dying"); raise SystemExit(3)')))]
     thread, result = run_in_thread(LaunchRunner(specs, out, err, sigint_timeout=5.0))
     err.wait_for('[ERROR] [crash-2]: process has died')
     out.wait_for('[spin-1] bye')
@@ -88,10 +100,11 @@ def test_a_failing_process_stops_the_others_and_fails_the_launch() -> None:
     assert result == [1]
 
 
-def test_on_exit_shutdown_stops_the_rest_with_success() -> None:
+def test_on_exit_shutdown_stops_the_rest_with_success(tmp_path: Path) -> None:
     out, err = LineStream(), LineStream()
-    specs = [ProcessSpec('spin-1', python(SPIN)),
-             ProcessSpec('once-2', python('print("done")'), shutdown_on_exit=True)]
+    flag = tmp_path / 'ready'
+    specs = [ProcessSpec('spin-1', python(SPIN, str(flag))),
+             ProcessSpec('once-2', python(after(flag, 'print("done")')), shutdown_on_exit=True)]
     thread, result = run_in_thread(LaunchRunner(specs, out, err))
     out.wait_for('[spin-1] bye')
     thread.join(timeout=20)
@@ -120,8 +133,8 @@ def test_respawn_restarts_a_process_until_shutdown() -> None:
              ProcessSpec('spin-2', python(SPIN))]
     runner = LaunchRunner(specs, out, err)
     thread, result = run_in_thread(runner)
-    for _ in range(3):
-        out.wait_for('[flaky-1] run')
+    out.wait_for('[spin-2] ready')
+    out.wait_for('[flaky-1] run', count=3)
     runner._on_signal(signal.SIGINT, None)  # what the SIGINT handler does in the main thread
     out.wait_for('[spin-2] bye')
     thread.join(timeout=20)

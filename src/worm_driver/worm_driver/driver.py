@@ -12,14 +12,14 @@ errors never escape: they are counted, logged and reported by :meth:`BusDriver.d
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
-from enum import Enum
+from dataclasses import replace
 import logging
 import math
 import time
 
 from worm_driver.bus import Bus, Transport
 from worm_driver.config import DriverConfig, MoveTimePolicy, SafeAction
+from worm_driver.driver_types import DriverState, DriverUpdate, JointStateSample, open_serial
 from worm_driver.errors import BusError, CommandError, DriverError, PortError
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
 from worm_driver.protocol import BROADCAST_ID, Command, millivolts_to_volts
@@ -27,45 +27,6 @@ from worm_driver.servo import Servo, stop_all
 
 
 __all__ = ['BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample', 'open_serial']
-
-
-class DriverState(str, Enum):
-    """What the driver is doing (reported on diagnostics)."""
-
-    DISCONNECTED = 'disconnected'
-    IDLE = 'idle'
-    ACTIVE = 'active'
-    WATCHDOG = 'watchdog'
-    SHUTDOWN = 'shutdown'
-
-
-@dataclass(frozen=True)
-class JointStateSample:
-    """Joints that answered: stamp [s], positions [rad], velocities [rad/s]."""
-
-    stamp: float
-    names: tuple[str, ...]
-    positions: tuple[float, ...]
-    velocities: tuple[float, ...]
-
-
-@dataclass(frozen=True)
-class DriverUpdate:
-    """Result of one :meth:`BusDriver.update`: a joint-state sample if any, and events."""
-
-    joint_state: JointStateSample | None
-    telemetry: bool
-    events: tuple[tuple[Level, str], ...]
-
-
-def open_serial(config: DriverConfig) -> Transport:
-    """Open ``config.port`` with pyserial; PortError if it cannot be opened."""
-    import serial
-
-    try:
-        return serial.Serial(config.port, config.baud, timeout=config.timeout)
-    except (serial.SerialException, OSError, ValueError) as err:
-        raise PortError(f'cannot open {config.port}: {err}') from err
 
 
 class BusDriver:

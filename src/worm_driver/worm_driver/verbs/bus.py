@@ -171,44 +171,21 @@ def _ids_arg(p: argparse.ArgumentParser, default: str) -> None:
                    help=f'servo IDs, e.g. 1,2,3 or 1-5 (default {default})')
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    """Add ``worm bus`` and its subcommands."""
-    bus = subparsers.add_parser(
-        'bus', help='LX-16A bus tools',
-        description='Scan, read, move, renumber, calibrate, monitor or emulate an LX-16A bus.')
-    sub = bus.add_subparsers(dest='bus_command', metavar='SUBCOMMAND', required=True)
-    p = sub.add_parser('scan', help='list the IDs that answer, flag duplicates')
+def _port_command(sub: argparse._SubParsersAction, name: str, help_text: str,  # type: ignore[type-arg]
+                  run: Callable[[Bus, argparse.Namespace], int],
+                  ids: str | None = None) -> argparse.ArgumentParser:
+    p: argparse.ArgumentParser = sub.add_parser(name, help=help_text, description=help_text)
     _port_args(p)
-    _ids_arg(p, '0-253')
-    p.set_defaults(func=_with_bus(_scan))
-    p = sub.add_parser('read', help='every register of every servo')
-    _port_args(p)
-    _ids_arg(p, '1-5')
-    p.add_argument('--json', action='store_true', help='print JSON')
-    p.set_defaults(func=_with_bus(_read))
-    p = sub.add_parser('move', help='move one servo')
-    _port_args(p)
-    p.add_argument('id', type=int)
-    p.add_argument('position', type=float, help='units 0..1000 (or radians with --radians)')
-    p.add_argument('--time-ms', type=int, default=1000)
-    p.add_argument('--radians', action='store_true', help='position is a joint angle [rad]')
-    p.set_defaults(func=_with_bus(_move))
-    p = sub.add_parser('set-id', help='renumber the only servo on the bus')
-    _port_args(p)
-    p.add_argument('new_id', type=int)
-    p.set_defaults(func=_with_bus(_set_id))
-    p = sub.add_parser('calibrate-home', help='write the current positions as node homes')
-    _port_args(p)
-    _ids_arg(p, '1-5')
-    p.add_argument('--output', '-o', help='params YAML to write (default: stdout)')
-    p.set_defaults(func=_with_bus(_calibrate_home))
-    p = sub.add_parser('monitor', help='live table of positions, temperatures, voltages')
-    _port_args(p)
-    _ids_arg(p, '1-5')
-    p.add_argument('--count', type=int, default=0, help='stop after N refreshes (0: never)')
-    p.add_argument('--period', type=float, default=0.5, help='seconds between refreshes')
-    p.set_defaults(func=_with_bus(_monitor))
-    p = sub.add_parser('emulate', help='serve a virtual LX-16A bus on a pty')
+    if ids is not None:
+        _ids_arg(p, ids)
+    p.set_defaults(func=_with_bus(run))
+    return p
+
+
+def _add_emulate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser('emulate', help='serve a virtual LX-16A bus on a pty',
+                       description='Serve a virtual LX-16A bus on a pty linked at --link; prints '
+                                   'the path when ready. SIGUSR1 unplugs, SIGUSR2 replugs.')
     p.add_argument('--link', required=True, help='path of the symlink to the pty')
     p.add_argument('--baud', type=int, default=115200, help='baud of the wire timing')
     _ids_arg(p, '1,2,3,4,5')
@@ -219,3 +196,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.set_defaults(func=_emulate)
 
 
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``worm bus`` and its subcommands."""
+    bus = subparsers.add_parser(
+        'bus', help='LX-16A bus tools',
+        description='Scan, read, move, renumber, calibrate, monitor or emulate an LX-16A bus.')
+    sub = bus.add_subparsers(dest='bus_command', metavar='SUBCOMMAND', required=True)
+    _port_command(sub, 'scan', 'list the IDs that answer, flag duplicates', _scan, '0-253')
+    p = _port_command(sub, 'read', 'every register of every servo', _read, '1-5')
+    p.add_argument('--json', action='store_true', help='print JSON')
+    p = _port_command(sub, 'move', 'move one servo', _move)
+    p.add_argument('id', type=int)
+    p.add_argument('position', type=float, help='units 0..1000 (or radians with --radians)')
+    p.add_argument('--time-ms', type=int, default=1000)
+    p.add_argument('--radians', action='store_true', help='position is a joint angle [rad]')
+    p = _port_command(sub, 'set-id', 'renumber the only servo on the bus', _set_id)
+    p.add_argument('new_id', type=int)
+    p = _port_command(sub, 'calibrate-home', 'write the current positions as the node homes',
+                      _calibrate_home, '1-5')
+    p.add_argument('--output', '-o', help='params YAML to write (default: stdout)')
+    p = _port_command(sub, 'monitor', 'live table of positions, temperatures, voltages',
+                      _monitor, '1-5')
+    p.add_argument('--count', type=int, default=0, help='stop after N refreshes (0: never)')
+    p.add_argument('--period', type=float, default=0.5, help='seconds between refreshes')
+    _add_emulate(sub)

@@ -35,6 +35,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
+            'controller = worm_control.controller_node:main',
         ],
         'worm.verbs': [
             'control = worm_control.verbs.control:register',

@@ -34,6 +34,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
+            'planner = worm_gait.planner_node:main',
         ],
         'worm.verbs': [
             'gait = worm_gait.verbs.gait:register',

@@ -6,7 +6,8 @@ A cycle is 5 POS_READ (6-byte request, 8-byte reply) and 5 moves: either 5 MOVE_
 (6 bytes), one port write per frame or (as the node does) all in one write. The limit is
 those bytes at 10 bits each at 115200 baud; the goal is >= 90 % of it.
 
-    .venv/bin/python bench/bus_rate.py [--cycles 300] [--latency 0.0001] [--in-process]
+    .venv/bin/python bench/bus_rate.py [--cycles 300] [--latency 0.0001] [--recovery 10]
+        [--in-process]
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import argparse
 from collections.abc import Iterator
 import contextlib
 from pathlib import Path
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -59,6 +61,39 @@ def run(bus: Bus, cycles: int, mode: str) -> tuple[float, float]:
     return cycles / elapsed, (time.process_time() - cpu) / cycles
 
 
+def recovery(link: Path, trials: int) -> list[float]:
+    """Seconds from replug to the bus node core's first complete joint state (50 Hz updates)."""
+    import logging
+
+    from worm_driver.config import DriverConfig
+    from worm_driver.driver import BusDriver
+
+    logging.disable(logging.CRITICAL)
+    times: list[float] = []
+    with VirtualBus(link, IDS) as vbus:
+        driver = BusDriver(DriverConfig(port=str(link)))
+
+        def complete_sample() -> None:
+            while True:
+                update = driver.update()
+                if update.joint_state and len(update.joint_state.names) == len(IDS):
+                    return
+                time.sleep(0.02)
+        for trial in range(trials):
+            complete_sample()
+            vbus.unplug()
+            away = time.monotonic() + 0.5 + 0.1 * trial
+            while time.monotonic() < away:
+                driver.update()
+                time.sleep(0.02)
+            vbus.replug()
+            t0 = time.monotonic()
+            complete_sample()
+            times.append(time.monotonic() - t0)
+        driver.shutdown()
+    return times
+
+
 @contextlib.contextmanager
 def _emulator(link: Path, latency: float, in_process: bool) -> Iterator[str]:
     """The virtual bus with wire timing, in a thread or as ``worm bus emulate``."""
@@ -82,6 +117,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--cycles', type=int, default=300)
     parser.add_argument('--latency', type=float, default=0.0001, help='virtual reply latency [s]')
+    parser.add_argument('--recovery', type=int, default=10, metavar='N',
+                        help='also time N unplug/replug recoveries of the bus node core')
     parser.add_argument('--in-process', action='store_true',
                         help='serve the virtual bus from a thread here (shares the GIL)')
     args = parser.parse_args()
@@ -109,6 +146,11 @@ def main() -> None:
                   f'emulator {"in this process" if args.in_process else "in its own process"} '
                   f'{served}')
             port.close()
+        if args.recovery:
+            times = recovery(Path(tmp) / 'bus2', args.recovery)
+            print(f'replug -> first complete joint state ({args.recovery} trials, port away '
+                  f'0.5..{0.5 + 0.1 * (args.recovery - 1):.1f} s): median '
+                  f'{statistics.median(times):.3f} s, max {max(times):.3f} s')
 
 
 if __name__ == '__main__':

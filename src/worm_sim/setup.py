@@ -36,6 +36,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
+            'twin = worm_sim.twin_node:main',
         ],
         'worm.verbs': [
             'sim = worm_sim.verbs.sim:register',

@@ -1,0 +1,138 @@
+"""
+Translation between the twin core's outputs and ROS messages, for the twin node.
+
+The builders import :mod:`worm_common.messages` when called (not at import), so this module loads
+without a ROS runtime like the cores do; :func:`joint_vector` (incoming JointState → core order)
+is pure. Stamps are ``builtin_interfaces/Time`` messages from the node. Conventions:
+sensor_msgs/Range per REP 117 (the core already gives ±inf); nav_msgs/Odometry pose in ``odom``,
+twist in ``base_link``; worm_msgs/TwinDivergence ``error`` is twin − hardware, as the message
+defines it (the core's :class:`DivergenceReport` holds measured − twin).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+import math
+from typing import Any
+
+from worm_sim.divergence import DivergenceReport
+from worm_sim.errors import CommandError
+from worm_sim.sensor import RangeReading
+from worm_sim.twin import JointStateOut, Odometry
+
+
+__all__ = ['BASE_FRAME', 'ODOM_FRAME', 'RANGE_FRAME', 'clock_msg', 'diagnostic_array',
+           'divergence_msg', 'joint_state_msg', 'joint_vector', 'odometry_msg', 'range_msg',
+           'tf_msg']
+
+ODOM_FRAME = 'odom'
+BASE_FRAME = 'base_link'
+RANGE_FRAME = 'range_link'
+
+
+def _m() -> Any:
+    from worm_common import messages
+    return messages
+
+
+def joint_vector(names: Sequence[str], values: Sequence[float], expected: Sequence[str],
+                 what: str) -> list[float]:
+    """
+    ``values`` reordered to ``expected`` by ``names``; CommandError saying what is wrong.
+
+    Every expected joint must be named exactly once and nothing else; an unnamed message is
+    accepted when it has one value per joint (taken in order). Values must be finite.
+    """
+    names, values = list(names), [float(v) for v in values]
+    if not names:
+        names = list(expected) if len(values) == len(expected) else names
+    if len(names) != len(values):
+        raise CommandError(f'{what}: {len(names)} names but {len(values)} values')
+    unknown = [n for n in names if n not in expected]
+    if unknown:
+        raise CommandError(f'{what}: unknown joint(s) {unknown}; expected {list(expected)}')
+    missing = [n for n in expected if n not in names]
+    if missing or len(set(names)) != len(names):
+        raise CommandError(f'{what}: needs each of {list(expected)} once, got {names}')
+    by_name = dict(zip(names, values, strict=True))
+    out = [by_name[n] for n in expected]
+    if not all(math.isfinite(v) for v in out):
+        raise CommandError(f'{what}: non-finite value in {out}')
+    return out
+
+
+def joint_state_msg(names: Sequence[str], joints: JointStateOut, stamp: Any) -> Any:
+    """sensor_msgs/JointState: position, velocity and effort in ``names``' order."""
+    msg = _m().JointState(name=list(names), position=list(joints.position),
+                          velocity=list(joints.velocity), effort=list(joints.effort))
+    msg.header.stamp = stamp
+    return msg
+
+
+def range_msg(reading: RangeReading, stamp: Any, frame_id: str = RANGE_FRAME) -> Any:
+    """sensor_msgs/Range from a reading (ULTRASOUND, ±inf per REP 117)."""
+    msg = _m().Range(radiation_type=int(reading.radiation_type),
+                     field_of_view=float(reading.field_of_view),
+                     min_range=float(reading.min_range), max_range=float(reading.max_range),
+                     range=float(reading.range))
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    return msg
+
+
+def odometry_msg(odom: Odometry, stamp: Any, frame_id: str = ODOM_FRAME,
+                 child_frame_id: str = BASE_FRAME) -> Any:
+    """nav_msgs/Odometry: pose of base_link in odom, twist in base_link (no covariance)."""
+    msg = _m().Odometry(child_frame_id=child_frame_id)
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    pose, twist = msg.pose.pose, msg.twist.twist
+    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in odom.position)
+    o = pose.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in odom.orientation)
+    twist.linear.x, twist.linear.y, twist.linear.z = (float(v) for v in odom.linear)
+    twist.angular.x, twist.angular.y, twist.angular.z = (float(v) for v in odom.angular)
+    return msg
+
+
+def tf_msg(odom: Odometry, stamp: Any, frame_id: str = ODOM_FRAME,
+           child_frame_id: str = BASE_FRAME) -> Any:
+    """tf2_msgs/TFMessage with the one transform odom → base_link."""
+    m = _m()
+    t = m.TransformStamped(child_frame_id=child_frame_id)
+    t.header.stamp = stamp
+    t.header.frame_id = frame_id
+    tr, rot = t.transform.translation, t.transform.rotation
+    tr.x, tr.y, tr.z = (float(v) for v in odom.position)
+    rot.x, rot.y, rot.z, rot.w = (float(v) for v in odom.orientation)
+    return m.TFMessage(transforms=[t])
+
+
+def divergence_msg(names: Sequence[str], report: DivergenceReport, window: float,
+                   stamp: Any) -> Any:
+    """worm_msgs/TwinDivergence; ``error`` is twin − hardware (the report's negated)."""
+    msg = _m().TwinDivergence(
+        name=list(names), error=[-float(e) for e in report.error],
+        rms=[float(v) for v in report.rms], max_abs=[float(v) for v in report.max_abs],
+        rms_total=float(report.rms_all), max_total=float(report.max_all),
+        lag=float(report.lag), window=float(window))
+    msg.header.stamp = stamp
+    return msg
+
+
+def clock_msg(stamp: Any) -> Any:
+    """rosgraph_msgs/Clock."""
+    return _m().Clock(clock=stamp)
+
+
+def diagnostic_array(stamp: Any, statuses: Iterable[tuple[int, str, str, dict[str, str]]],
+                     hardware_id: str = 'worm_sim') -> Any:
+    """diagnostic_msgs/DiagnosticArray of (level, name, message, key/values) entries."""
+    m = _m()
+    array = m.DiagnosticArray(status=[
+        m.DiagnosticStatus(level=m.diagnostic_level(int(level)), name=name, message=text,
+                           hardware_id=hardware_id,
+                           values=[m.KeyValue(key=k, value=v) for k, v in values.items()])
+        for level, name, text, values in statuses])
+    array.header.stamp = stamp
+    return array

@@ -118,3 +118,5 @@ def test_emulate_prints_the_path_and_unplugs_on_signals(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+        if proc.stdout is not None:
+            proc.stdout.close()

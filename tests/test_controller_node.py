@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 import json
 from pathlib import Path
 import re
@@ -11,6 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import yaml
 
 from tests.support import Proc, ProcessGroup
 from worm_common.robot import default_robot
@@ -125,6 +127,20 @@ def test_controller_state_carries_the_smc_components(procs: ProcessGroup) -> Non
     assert command['effort'] and command['position'] == []
 
 
+def test_integral_grows_by_the_error_times_node_clock_differences(procs: ProcessGroup) -> None:
+    start_controller(procs, 'law:=pid', 'kp:=0.0', 'kd:=0.0', 'ki:=2.0')
+    echo = procs.python('echo', ECHO)
+    start_pub(procs, 'setpoints', 'joint_setpoints', SETPOINT)
+    start_pub(procs, 'states', 'joint_states', [0.0] * 5)
+    states, _ = collect(echo, 'controller/state', 8)
+    for before, after in zip(states, states[1:], strict=False):
+        dt = after['stamp'] - before['stamp']
+        assert 0.0 < dt < 0.2
+        np.testing.assert_allclose(np.subtract(after['components']['i'],
+                                               before['components']['i']),
+                                   2.0 * SETPOINT * dt, atol=1e-6)
+
+
 def test_stale_measurement_sets_the_flag_and_holds_the_command(procs: ProcessGroup) -> None:
     ctl = start_controller(procs, 'kp:=0.5', 'kd:=0.0', 'stale_timeout:=0.3')
     echo = procs.python('echo', ECHO)
@@ -182,18 +198,48 @@ def test_invalid_startup_parameter_fails_with_the_reason(procs: ProcessGroup, pa
     assert ctl.wait() != 0
 
 
-@pytest.fixture
-def node(ros_env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
-    """A ControllerNode in this process (its own domain), destroyed afterwards."""
+CONFIG = Path(__file__).resolve().parent.parent / 'src/worm_control/config/controller.yaml'
+
+
+@contextmanager
+def in_process(ros_env: dict[str, str], monkeypatch: pytest.MonkeyPatch,
+               *ros_args: str) -> Iterator[Any]:
+    """A ControllerNode in this process (the test's own domain), destroyed afterwards."""
     for key in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'CYCLONEDDS_URI'):
         monkeypatch.setenv(key, ros_env[key])
     from worm_common import ros
     from worm_control.controller_node import ControllerNode
-    ros.init(args=['controller', '--ros-args', '-p', 'law:=pid'])
-    made = ControllerNode()
-    yield made
-    made.destroy_node()
-    ros.try_shutdown()
+    ros.init(args=['controller', '--ros-args', *ros_args])
+    made = None
+    try:
+        made = ControllerNode()
+        yield made
+    finally:
+        if made is not None:
+            made.destroy_node()
+        ros.try_shutdown()
+
+
+@pytest.fixture
+def node(ros_env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
+    """An in-process ControllerNode started with law pid."""
+    with in_process(ros_env, monkeypatch, '-p', 'law:=pid') as made:
+        yield made
+
+
+def test_params_file_holds_the_node_defaults(ros_env: dict[str, str],
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    from worm_control.controller_node import PARAMETERS
+    from worm_control.experiment import HARDWARE_GAINS
+    defaults = {name: default for name, (default, _, _) in PARAMETERS.items()}
+    for gains in HARDWARE_GAINS.values():  # thesis §6 hardware gains
+        assert {k: defaults[k] for k in gains} == gains
+    values = yaml.safe_load(CONFIG.read_text())['/**/controller']['ros__parameters']
+    assert values == defaults
+    with in_process(ros_env, monkeypatch, '-r', '__ns:=/worm', '--params-file', str(CONFIG),
+                    '-p', 'kd:=0.02') as made:
+        assert made.config.kp == (0.7,) * 5 and made.config.kd == (0.02,) * 5
+        assert (made.config.law, made.config.mode, made.config.period) == ('pd', 'servo', 0.02)
 
 
 @pytest.mark.parametrize(('name', 'value', 'match'), [

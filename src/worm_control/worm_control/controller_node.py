@@ -183,7 +183,8 @@ class ControllerNode(ros.Node):
         return ros.SetParametersResult(successful=True, reason='')
 
     def _tick(self) -> None:
-        now = self._now()
+        clock_now = self.get_clock().now()
+        now = clock_now.nanoseconds * 1e-9
         if self._last_now is not None and now < self._last_now:
             self.get_logger().warning(f'clock jumped back by {self._last_now - now:.3f} s; '
                                       'controller reset, waiting for new inputs')
@@ -196,12 +197,12 @@ class ControllerNode(ros.Node):
             self._status = (2, f'control step failed: {err}')
             self.get_logger().error(self._status[1], throttle_duration_sec=2.0)
         else:
-            self._publish(out)
+            self._publish(out, clock_now.to_msg())
         if now - self._last_diag >= 1.0:
             self._last_diag = now
             self._publish_diagnostics()
 
-    def _publish(self, out: ControlOutput) -> None:
+    def _publish(self, out: ControlOutput, stamp: Any) -> None:
         if out.command is None:
             self._status = (1, f'waiting: {out.reason}')
             if not self._waiting_said:
@@ -214,7 +215,6 @@ class ControllerNode(ros.Node):
             self.get_logger().warning(out.reason, throttle_duration_sec=2.0)
         elif out.ready:
             self._status = (0, 'running')
-        stamp = self.get_clock().now().to_msg()
         command = [float(v) for v in out.command]
         msg = _joint_state(self._names, stamp)
         if self._controller.config.mode == 'servo':

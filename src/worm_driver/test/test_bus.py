@@ -1,5 +1,7 @@
 import time
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import pytest
 
 from worm_driver.bus import Bus, BusSettings, EchoMode
@@ -260,3 +262,35 @@ def test_write_many_sends_frames_back_to_back_and_drops_their_echoes(make_bus, w
     assert wait_for(lambda: vbus.servo(1).last_start is not None
                     and vbus.servo(1).last_start == vbus.servo(2).last_start)
     assert Servo(bus, 1).read_preset() == (600, 0) and Servo(bus, 2).position() in range(415, 501)
+
+
+class _NoisyPort:
+    """A transport that answers POS_READ for servo 1 with 500 units, wrapped in noise."""
+
+    def __init__(self, before: bytes, after: bytes, drop: bool) -> None:
+        self.timeout: float | None = 0.001
+        self._out = b''
+        self._noise = (before, after, drop)
+
+    def write(self, data: bytes) -> int:
+        before, after, drop = self._noise
+        reply = b'' if drop else bytes.fromhex('55 55 01 05 1C F4 01 E8')
+        self._out += before + reply + after
+        return len(data)
+
+    def read(self, size: int = 1) -> bytes:
+        data, self._out = self._out[:size], self._out[size:]
+        return data
+
+    def reset_input_buffer(self) -> None:
+        self._out = b''
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.binary(max_size=30), st.binary(max_size=30), st.booleans())
+def test_bus_returns_the_reply_or_a_typed_error_whatever_the_noise(before, after, drop):
+    bus = Bus(_NoisyPort(before, after, drop), BusSettings(timeout=0.001, retries=0))
+    try:
+        assert bus.read(1, Command.POS_READ) == (500,)
+    except BusError:
+        assert drop or before  # only noise before the reply can spoil it

@@ -83,9 +83,13 @@ class BusDriver:
             if name not in self.mapping.names:
                 raise CommandError(
                     f'unknown joint {name!r}; known: {", ".join(self.mapping.names)}')
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
+            try:
+                angle = float(value)
+            except (TypeError, ValueError):
+                angle = math.nan
+            if isinstance(value, bool) or not math.isfinite(angle):
                 raise CommandError(f'{name}: position {value!r} is not a finite number')
-            targets[self.mapping.joint(name).servo_id] = self.mapping.to_units(name, value)
+            targets[self.mapping.joint(name).servo_id] = self.mapping.to_units(name, angle)
         if self._shut:
             return
         now = self._clock()

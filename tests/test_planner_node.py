@@ -223,6 +223,22 @@ def test_start_up_parameters_alone_run_a_gait(procs, probe) -> None:
     assert max(abs(x) for r in probe.records('joint_setpoints') for x in r['position']) > 0.5
 
 
+def test_sim_time_drives_the_stamps_and_the_trajectory(procs, probe) -> None:
+    start_planner(procs, 'use_sim_time:=true')
+    probe.wait('gait/status', lambda r: True, every=lambda: probe.send(clock=[100.0]))
+    probe.command(Action.START, **start(cycles=1))
+    probe.status(S.RUNNING)
+    probe.send(clock=[100.0 + k / RATE for k in range(1, 71)])
+    probe.status(S.IDLE, cycle=1)
+    setpoints = probe.records('joint_setpoints')
+    t_ns, q, _ = arrays(setpoints)
+    assert t_ns.min() >= 100_000_000_000 and t_ns.max() <= 101_400_000_000
+    traj = plan_cycle(0.02, 0.4, default_robot()).trajectory
+    assert traj is not None
+    t = t_ns * 1e-9 - 100.0         # the command arrived at sim time 100 s exactly
+    assert max(np.abs(traj.sample(tk)[0] - qk).max() for tk, qk in zip(t, q, strict=True)) < 1e-9
+
+
 def test_params_file_has_the_node_defaults() -> None:
     from worm_common.paramfile import load_params_file
     from worm_gait.planner_node import PlannerNodeConfig

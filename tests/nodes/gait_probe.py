@@ -5,13 +5,15 @@ Every ``joint_setpoints`` message is printed as ``{"topic": "joint_setpoints", "
 "name": [...], "position": [...], "velocity": [...]}`` and every ``gait/status`` as
 ``{"topic": "gait/status", "state": ..., ...}``. If a FIFO path is given as the first argument,
 each JSON line written to it is published: ``{"command": {action, step_length, ...}}`` on
-``gait/command`` (reliable, transient local, depth 1) or ``{"range": metres}`` on ``range``.
+``gait/command`` (reliable, transient local, depth 1), ``{"range": metres}`` on ``range`` or
+``{"clock": [seconds, ...]}`` on ``/clock`` (each time in turn, one every 5 ms of wall time).
 """
 
 import json
 import math
 import sys
 import threading
+import time
 
 from worm_common import messages, ros
 
@@ -22,6 +24,7 @@ class GaitProbe(ros.Node):
         latched = ros.QoSProfile(depth=1, reliability=ros.ReliabilityPolicy.RELIABLE,
                                  durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
         self.command_pub = self.create_publisher(messages.GaitCommand, 'gait/command', latched)
+        self.clock_pub = self.create_publisher(messages.Clock, '/clock', 10)
         self.range_pub = self.create_publisher(messages.Range, 'range',
                                                ros.qos_profile_sensor_data)
         self.create_subscription(messages.JointState, 'joint_setpoints', self.on_setpoint, 100)
@@ -56,6 +59,11 @@ class GaitProbe(ros.Node):
             msg.header.stamp = self.get_clock().now().to_msg()
             msg.header.frame_id = 'range_link'
             self.range_pub.publish(msg)
+        for seconds in order.get('clock', []):
+            msg = messages.Clock()
+            msg.clock.sec, msg.clock.nanosec = int(seconds), round(seconds % 1 * 1e9)
+            self.clock_pub.publish(msg)
+            time.sleep(0.005)       # pacing, so the planner's timer sees each step
         self.emit({'published': order})
 
 

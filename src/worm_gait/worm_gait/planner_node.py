@@ -205,7 +205,9 @@ class PlannerNode(ros.Node):
         """Step the core by the node-clock time since the last step; the new setpoint."""
         now = self.get_clock().now()
         dt = (now - self._last).nanoseconds * 1e-9
-        if dt < 0:
+        if self._last.nanoseconds == 0:     # sim time before the first /clock: no elapsed time
+            dt = 0.0
+        elif dt < 0:
             self.get_logger().warning(f'clock jumped back by {-dt:.3f} s; planner not advanced',
                                       throttle_duration_sec=2.0)
             dt = 0.0

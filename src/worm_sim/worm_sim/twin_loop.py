@@ -83,10 +83,11 @@ class TickLoop:
 
     def steps_due(self, now: float) -> int:
         """Physics steps to run at clock time ``now`` [s] (0 before the first due step)."""
-        if not self.real_time:
-            return max(1, round(self.period * self.rate))
         if self._origin is None:
             self._origin = now
+            self._mark = (self._wall(), self._cpu(), 0, 0, 0.0)   # the first window starts here
+        if not self.real_time:
+            return max(1, round(self.period * self.rate))
         due = math.floor((now - self._origin) * self.rate + 1e-6) - self.steps
         if due < 0:
             self._origin = now - self.steps / self.rate
@@ -141,6 +142,7 @@ def loop_health(stats: LoopStats, real_time: bool, refused: int = 0, last_refusa
         'tick_mean_ms': f'{1e3 * stats.tick_mean:.3f}',
         'tick_max_ms': f'{1e3 * stats.tick_max:.3f}',
         'refused_messages': str(refused),
+        'last_refusal': last_refusal,
     }
     rtf = f'real-time factor {stats.real_time_factor:.2f}'
     if error:

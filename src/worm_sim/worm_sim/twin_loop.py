@@ -9,7 +9,7 @@ Pure (no ROS imports); the wall and CPU clocks are injected. The node calls
   real-time factor is 1 over any interval however the timer jitters. A backlog beyond
   ``max_catch_up`` is dropped (the origin moves on; counted as dropped time), a clock that jumps
   back re-anchors the origin; a tick that takes longer than the publish period is an overrun.
-- as fast as possible: every tick runs one publish period of physics steps.
+- as fast as possible: every tick runs one publish period of physics steps (no overruns).
 
 :func:`loop_health` is the diagnostic rule (level, message, key/values).
 """
@@ -104,7 +104,7 @@ class TickLoop:
         """Record a tick that ran ``steps`` physics steps in ``cost`` wall seconds."""
         self.steps += steps
         self._costs.append(cost)
-        if cost > self.period:
+        if self.real_time and cost > self.period:
             self.overruns += 1
 
     def window(self) -> LoopStats:

@@ -60,6 +60,7 @@ setup(
             'run = worm_common.verbs.run:register',
             'topic = worm_common.verbs.topic:register',
             'launch = worm_common.verbs.launch:register',
+            'param = worm_common.verbs.param:register',
         ],
     },
 )

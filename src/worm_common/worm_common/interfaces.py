@@ -27,6 +27,21 @@ WORM_MSGS = ('ControlComponent', 'ControllerState', 'GaitCommand', 'GaitStatus',
              'ServoStates', 'TwinDivergence')
 
 
+#: The parameter services of rcl_interfaces (rosbags' store has no services): request and
+#: response of each, as their .srv files define them.
+PARAMETER_SERVICES = {
+    'DescribeParameters': ('string[] names', 'rcl_interfaces/ParameterDescriptor[] descriptors'),
+    'GetParameters': ('string[] names', 'rcl_interfaces/ParameterValue[] values'),
+    'GetParameterTypes': ('string[] names', 'uint8[] types'),
+    'ListParameters': ('uint64 DEPTH_RECURSIVE=0\nstring[] prefixes\nuint64 depth',
+                       'rcl_interfaces/ListParametersResult result'),
+    'SetParameters': ('rcl_interfaces/Parameter[] parameters',
+                      'rcl_interfaces/SetParametersResult[] results'),
+    'SetParametersAtomically': ('rcl_interfaces/Parameter[] parameters',
+                                'rcl_interfaces/SetParametersResult result'),
+}
+
+
 def _candidates() -> list[Path]:
     dirs = [Path(prefix) / 'share' / 'worm_msgs' / 'msg'
             for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if prefix]
@@ -55,6 +70,10 @@ def typestore() -> Typestore:
     for name in WORM_MSGS:
         text = (folder / f'{name}.msg').read_text(encoding='utf-8')
         types.update(get_types_from_msg(text, f'worm_msgs/msg/{name}'))
+    for name, texts in PARAMETER_SERVICES.items():
+        for part, text in zip(('Request', 'Response'), texts, strict=True):
+            parsed = get_types_from_msg(text, f'rcl_interfaces/msg/{name}_{part}')
+            types[f'rcl_interfaces/srv/{name}_{part}'] = next(iter(parsed.values()))
     store.register(types)
     return store
 

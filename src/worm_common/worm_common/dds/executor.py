@@ -122,8 +122,8 @@ class SingleThreadedExecutor:
             self._waitset = WaitSet(participant)
             self._guard = self._context.new_waker()
             self._waitset.attach(self._guard)
-        wanted = {id(sub.condition): sub.condition for node in self.get_nodes()
-                  for sub in node.subscriptions}
+        wanted = {id(item.condition): item.condition for node in self.get_nodes()
+                  for item in (*node.subscriptions, *getattr(node, 'services', ()))}
         for key in self._attached - set(wanted):
             for entity in list(self._waitset.get_entities()):
                 if id(entity) == key:
@@ -148,9 +148,9 @@ class SingleThreadedExecutor:
 
     def _run_ready(self) -> None:
         for node in self.get_nodes():
-            for sub in list(node.subscriptions):
-                for msg in sub.take():
-                    sub.callback(msg)
+            for item in (*node.subscriptions, *getattr(node, 'services', ())):
+                for msg in item.take():
+                    item.callback(msg)
             for timer in list(node.timers):
                 if timer.is_ready():
                     timer.call()

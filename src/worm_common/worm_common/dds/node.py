@@ -10,6 +10,7 @@ from worm_common.dds.entities import period_from_seconds, Publisher, Subscriptio
 from worm_common.dds.graph import NodeEntry
 from worm_common.dds.logging import get_logger, RcutilsLogger
 from worm_common.dds.parameter import SetParametersResult
+from worm_common.dds.parameter_service import ParameterService
 from worm_common.dds.params import ParameterStore
 from worm_common.dds.qos import as_profile, QoSProfile, ReliabilityPolicy
 from worm_common.dds.time import Clock, ROSClock, Time
@@ -77,6 +78,12 @@ class Node(ParameterStore):
                 if not self.has_parameter(key):
                     self.declare_parameter(key, value)
         self._time_source_init()
+        self._services: list[Any] = []
+        if start_parameter_services:
+            self._services = ParameterService(self).services
+            for service in self._services:
+                self._entry.readers.append(service.guid)
+                self._entry.writers.append(service.writer_guid)
         self._context.graph.add_node(self._entry)
 
     # Names ---------------------------------------------------------------------------------
@@ -134,6 +141,11 @@ class Node(ParameterStore):
     def subscriptions(self) -> Iterator[Subscription]:
         """The node's subscriptions."""
         yield from self._subscriptions
+
+    @property
+    def services(self) -> Iterator[Any]:
+        """The node's services (its parameter services)."""
+        yield from self._services
 
     @property
     def timers(self) -> Iterator[Timer]:
@@ -221,6 +233,9 @@ class Node(ParameterStore):
             self._destroy(sub, self._subscriptions, self._entry.readers)
         for pub in list(self._publishers):
             self._destroy(pub, self._publishers, self._entry.writers)
+        for service in self._services:
+            service.destroy()
+        self._services = []
         if self._context.graph is not None:
             self._context.graph.remove_node(self._entry)
 

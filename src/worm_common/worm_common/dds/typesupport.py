@@ -82,7 +82,20 @@ def _field(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
 @cache
 def message_class(name: str) -> type[IdlStruct]:
     """The IdlStruct class of ROS message ``name`` (``pkg/msg/Name`` or ``pkg/Name``)."""
-    ros_name = normalize_type_name(name)
+    return _build(normalize_type_name(name), ())
+
+
+#: rmw_cyclonedds' request header, written before a service request's or reply's fields.
+SERVICE_HEADER = (('client_guid', t.uint64), ('sequence_number', t.int64))
+
+
+@cache
+def service_wire_class(name: str) -> type[IdlStruct]:
+    """``pkg/srv/Name_Request`` or ``_Response`` with rmw_cyclonedds' header fields first."""
+    return _build(normalize_type_name(name), SERVICE_HEADER)
+
+
+def _build(ros_name: str, leading: tuple[tuple[str, Any], ...]) -> type[IdlStruct]:
     store = typestore()
     try:
         consts, fields = store.fielddefs[ros_name]
@@ -91,6 +104,9 @@ def message_class(name: str) -> type[IdlStruct]:
     base = ros_name.rsplit('/', 1)[1]
     namespace = IdlMeta.__prepare__(base, (IdlStruct,), typename=dds_type_name(ros_name))
     namespace['__idl_annotations__']['extensibility'] = 'final'
+    for fname, idl in leading:
+        namespace['__annotations__'][fname] = idl
+        namespace[fname] = 0
     for fname, desc in fields:
         idl, factory = _field(desc)
         namespace['__annotations__'][fname] = idl

@@ -1,0 +1,132 @@
+"""
+Services as rmw_cyclonedds carries them.
+
+Topics ``rq<name>Request`` / ``rr<name>Reply``, whose payload starts with the request header
+``{uint64 client_guid; int64 sequence_number}``.
+
+Only rmw_cyclonedds_cpp peers understand this layout (Fast DDS carries the header out of band),
+so services on this backend talk to our processes and to ROS 2 nodes on Cyclone DDS.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+import threading
+import time
+from typing import Any, Callable
+
+from cyclonedds._clayer import ddspy_take
+from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+
+from worm_common.dds.qos import qos_profile_services_default, to_cyclone
+from worm_common.dds.typesupport import service_wire_class
+
+
+__all__ = ['Client', 'Service']
+
+_ANY = SampleState.Any | ViewState.Any | InstanceState.Any
+_NEW = SampleState.NotRead | ViewState.Any | InstanceState.Any
+
+
+def _endpoints(context: Any, srv_type: str, name: str, *, server: bool) -> tuple[Any, Any, Any]:
+    request_cls = service_wire_class(f'{srv_type}_Request')
+    response_cls = service_wire_class(f'{srv_type}_Response')
+    participant = context.participant
+    with context._lock:
+        request_topic = Topic(participant, f'rq{name}Request', request_cls)
+        reply_topic = Topic(participant, f'rr{name}Reply', response_cls)
+    reader_qos = to_cyclone(qos_profile_services_default)
+    writer_qos = to_cyclone(qos_profile_services_default, writer=True)
+    if server:
+        reader = DataReader(participant, request_topic, qos=reader_qos)
+        writer = DataWriter(participant, reply_topic, qos=writer_qos)
+    else:
+        reader = DataReader(participant, reply_topic, qos=reader_qos)
+        writer = DataWriter(participant, request_topic, qos=writer_qos)
+    return reader, writer, response_cls if server else request_cls
+
+
+class Service:
+    """Answers requests of ``srv_type`` (e.g. ``rcl_interfaces/srv/SetParameters``) on ``name``."""
+
+    def __init__(self, context: Any, srv_type: str, name: str,
+                 handler: Callable[[Any, Any], Any]) -> None:
+        self.srv_type = srv_type
+        self.service_name = name
+        self._reader, self._writer, self._response_cls = _endpoints(
+            context, srv_type, name, server=True)
+        self._request_cls = service_wire_class(f'{srv_type}_Request')
+        self._handler = handler
+        self.condition = ReadCondition(self._reader, _NEW)
+        self.guid = self._reader.get_guid().bytes
+        self.writer_guid = self._writer.get_guid().bytes
+
+    def take(self, limit: int = 16) -> list[Any]:
+        """Requests waiting to be answered."""
+        taken = ddspy_take(self._reader._ref, _ANY, limit)
+        if isinstance(taken, int):
+            return []
+        return [self._request_cls.deserialize(d) for d, info in taken if info.valid_data]
+
+    def callback(self, request: Any) -> None:
+        """Answer one request (called by the executor)."""
+        response = self._response_cls(client_guid=request.client_guid,
+                                      sequence_number=request.sequence_number)
+        response = self._handler(request, response)
+        self._writer.write(response)
+
+    def destroy(self) -> None:
+        """Stop answering."""
+        self._reader = self._writer = None  # type: ignore[assignment]
+
+
+class Client:
+    """Calls a service synchronously (for command-line tools)."""
+
+    _sequence = itertools.count(1)
+
+    def __init__(self, context: Any, srv_type: str, name: str) -> None:
+        self.srv_type = srv_type
+        self._reader, self._writer, self._request_cls = _endpoints(
+            context, srv_type, name, server=False)
+        self._guid = random.getrandbits(63)
+        self._waitset = WaitSet(context.participant)
+        self._waitset.attach(ReadCondition(self._reader, _NEW))
+        self._response_cls = service_wire_class(f'{srv_type}_Response')
+        self._lock = threading.Lock()
+
+    def service_is_ready(self) -> bool:
+        """True once a server's request reader and reply writer are matched."""
+        return bool(self._writer.get_matched_subscriptions()
+                    and self._reader.get_matched_publications())
+
+    def wait_for_service(self, timeout_sec: float) -> bool:
+        """Poll for a matched server for up to ``timeout_sec``."""
+        end = time.monotonic() + timeout_sec
+        while not self.service_is_ready():
+            if time.monotonic() > end:
+                return False
+            time.sleep(0.02)
+        return True
+
+    def call(self, timeout_sec: float = 5.0, **fields: Any) -> Any:
+        """Send a request with ``fields``; the response, or TimeoutError."""
+        with self._lock:
+            seq = next(self._sequence)
+            request = self._request_cls(client_guid=self._guid, sequence_number=seq, **fields)
+            self._writer.write(request)
+            end = time.monotonic() + timeout_sec
+            while (left := end - time.monotonic()) > 0:
+                self._waitset.wait(int(left * 1e9))
+                taken = ddspy_take(self._reader._ref, _ANY, 16)
+                for data, info in [] if isinstance(taken, int) else taken:
+                    if not info.valid_data:
+                        continue
+                    reply = self._response_cls.deserialize(data)
+                    if reply.client_guid == self._guid and reply.sequence_number == seq:
+                        return reply
+        raise TimeoutError(f'no reply from {self.srv_type} within {timeout_sec} s')

@@ -175,6 +175,18 @@ def test_runtime_updates_are_validated_and_read_only_ones_refused(procs: Process
     assert not read_only['successful'] and 'read-only' in read_only['reason']
 
 
+def test_worm_param_set_reaches_the_running_node_and_bad_values_are_refused(
+        procs: ProcessGroup) -> None:
+    twin(procs, 'mode:=twin')
+    bad = procs.worm('bad', 'param', 'set', '/worm/twin', 'divergence_window', '-2.0')
+    assert bad.wait() == 1
+    assert 'divergence_window -2.0 must be a finite number > 0' in bad.output
+    good = procs.worm('good', 'param', 'set', '/worm/twin', 'divergence_window', '1.5')
+    assert good.wait() == 0, good.output
+    p = probe(procs, f'command:={POSE}', f'hardware:={POSE}')
+    assert wait_record(p, 'twin/divergence')['window'] == pytest.approx(1.5)
+
+
 def test_worm_sim_verb_module_imports_without_pybullet() -> None:
     code = "import sys, worm_sim.verbs.sim; print('pybullet' in sys.modules)"
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

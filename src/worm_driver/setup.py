@@ -34,6 +34,8 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
+            'bus = worm_driver.bus_node:main',
+            'virtual_bus = worm_driver.virtual.cli:main',
         ],
         'worm.verbs': [
             'bus = worm_driver.verbs.bus:register',

@@ -1,0 +1,233 @@
+"""
+The ``bus`` node: ``joint_commands`` in; ``joint_states``, ``servo_states``, ``/diagnostics`` out.
+
+A thin layer over :class:`worm_driver.driver.BusDriver` (see docs/driver.md, "The bus node").
+Bus I/O blocks (a position sweep is ~8 ms on the wire, a missing servo costs a full timeout), so
+the core runs in **one worker thread** that owns it: every core call (``command``, ``update``,
+``diagnostics``, ``shutdown``) happens there, since the core is not thread-safe. The executor
+only runs the ``joint_commands`` subscription, which queues the message and wakes the worker,
+and the parameter callback, which hands a validated config to the worker. Subscriptions and
+parameter services therefore stay responsive while the bus waits, commands reach the wire at
+once (not at the next read tick), and the worker keeps the read rate on absolute deadlines.
+The worker publishes; both backends' publishers are thread-safe.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import replace
+import logging
+import threading
+import time
+from typing import Any
+
+from worm_common import messages, ros
+from worm_driver.bus_msgs import (
+    config_from,
+    diagnostic_array,
+    ForwardHandler,
+    joint_state_msg,
+    PARAMETERS,
+    reconfigure,
+    servo_states_msg,
+)
+from worm_driver.config import DriverConfig
+from worm_driver.driver import BusDriver, DriverState, DriverUpdate
+from worm_driver.errors import DriverConfigError, MappingError
+from worm_driver.health import Level
+
+
+__all__ = ['BusNode', 'main']
+
+#: Commands queued between two worker passes beyond which the oldest are dropped.
+QUEUE_DEPTH = 10
+_DIAGNOSTICS_PERIOD = 1.0
+_REASONS_LOGGED = 32
+
+
+class BusNode(ros.Node):
+    """Drives the LX-16A bus from a worker thread; see the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__('bus')
+        values = {p.name: self.declare_parameter(p.name, p.default, ros.ParameterDescriptor(
+            description=p.description, read_only=not p.runtime)).value for p in PARAMETERS}
+        try:
+            config = config_from(values)
+        except DriverConfigError as err:
+            self.get_logger().fatal(f'invalid bus parameters: {err}')
+            raise
+        self._core_log = logging.getLogger(f'worm_driver.bus_node.{id(self)}')
+        self._core_log.propagate = False
+        self._core_log.setLevel(logging.INFO)
+        self._core_log.addHandler(ForwardHandler(self.get_logger()))
+        self._driver = BusDriver(config, logger=self._core_log)
+        self._config = config
+        self._cv = threading.Condition()
+        self._commands: deque[tuple[list[str], list[float]]] = deque()
+        self._pending_config: DriverConfig | None = None
+        self._stopping = False
+        self._dropped = 0
+        self._refused = 0
+        self._reasons: set[str] = set()
+        self._reads: deque[float] = deque(maxlen=256)
+        self._shutdown_on_bus = False
+        self._joint_states = self.create_publisher(messages.JointState, 'joint_states', 10)
+        self._servo_states = self.create_publisher(messages.ServoStates, 'servo_states', 10)
+        self._diagnostics = self.create_publisher(messages.DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(messages.JointState, 'joint_commands', self._on_command, 10)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._worker = threading.Thread(target=self._run, name='bus-worker', daemon=True)
+        self._worker.start()
+        self.get_logger().info(
+            f'bus up on {config.port} at {config.baud} Bd: ids {list(config.ids)}, joints '
+            f'{", ".join(config.joint_names)}, {config.read_rate:g} Hz; watchdog '
+            f'{config.watchdog_timeout:g} s -> {config.on_timeout.value}, shutdown -> '
+            f'{config.on_shutdown.value}')
+
+    @property
+    def config(self) -> DriverConfig:
+        """The configuration in force (after any accepted run-time update)."""
+        return self._config
+
+    # Executor side ----------------------------------------------------------------------
+    def _on_command(self, msg: Any) -> None:
+        with self._cv:
+            if len(self._commands) >= QUEUE_DEPTH:
+                self._commands.popleft()
+                self._dropped += 1
+            self._commands.append((list(msg.name), list(msg.position)))
+            self._cv.notify()
+
+    def _on_set_parameters(self, params: list[Any]) -> Any:
+        changes = {p.name: p.value for p in params if p.name in self._config.__dataclass_fields__}
+        if not changes:
+            return ros.SetParametersResult(successful=True, reason='')
+        try:
+            config = reconfigure(self._config, changes)
+        except DriverConfigError as err:
+            self.get_logger().warning(f'parameter update refused, config kept: {err}')
+            return ros.SetParametersResult(successful=False, reason=str(err))
+        with self._cv:
+            self._config = self._pending_config = config
+            self._cv.notify()
+        self.get_logger().info(f'reconfigured: {", ".join(sorted(changes))}')
+        return ros.SetParametersResult(successful=True, reason='')
+
+    # Worker side ------------------------------------------------------------------------
+    def _run(self) -> None:
+        """The worker: commands as they come, a read every 1/read_rate s, then shutdown."""
+        next_read = next_states = next_diag = time.monotonic()
+        while True:
+            with self._cv:
+                if self._stopping:
+                    break
+                commands, config = list(self._commands), self._pending_config
+                self._commands.clear()
+                self._pending_config = None
+            if config is not None:
+                self._driver.config = config  # only run-time fields: read afresh by the core
+            for names, positions in commands:
+                self._command(names, positions)
+            now = time.monotonic()
+            if now >= next_read:
+                period = 1.0 / self._driver.config.read_rate
+                next_read = max(next_read + period, now + 0.2 * period)
+                update = self._driver.update()
+                self._publish_update(update)
+                urgent = any(level is not Level.OK for level, _ in update.events)
+                if now >= next_states:
+                    next_states = now + 1.0 / self._driver.config.telemetry_rate
+                    self._publish_servo_states()
+                if urgent or now >= next_diag:
+                    next_diag = now + _DIAGNOSTICS_PERIOD
+                    self._publish_diagnostics()
+            with self._cv:
+                if not self._stopping and not self._commands and self._pending_config is None:
+                    self._cv.wait(max(0.0, next_read - time.monotonic()))
+        self._shutdown_on_bus = self._driver.bus is not None
+        self._driver.shutdown()
+
+    def _command(self, names: list[str], positions: list[float]) -> None:
+        try:
+            self._driver.command(names, positions)
+        except MappingError as err:  # CommandError included
+            self._refuse(str(err))
+
+    def _refuse(self, reason: str) -> None:
+        self._refused += 1
+        if reason not in self._reasons and len(self._reasons) < _REASONS_LOGGED:
+            self._reasons.add(reason)
+            self.get_logger().warning(f'refused a joint_commands message: {reason}')
+        else:
+            self.get_logger().warning(f'refused a joint_commands message: {reason} '
+                                      f'({self._refused} refused so far)',
+                                      throttle_duration_sec=2.0)
+
+    def _stamp_ns(self, monotonic: float | None = None) -> int:
+        """Node-clock time of a ``time.monotonic()`` instant (now if None)."""
+        now_ns = self.get_clock().now().nanoseconds
+        if monotonic is None:
+            return now_ns
+        return now_ns - round((time.monotonic() - monotonic) * 1e9)
+
+    def _publish_update(self, update: DriverUpdate) -> None:
+        sample = update.joint_state
+        if sample is None:
+            return
+        self._reads.append(sample.stamp)
+        self._joint_states.publish(joint_state_msg(sample, self._stamp_ns(sample.stamp)))
+
+    def _publish_servo_states(self) -> None:
+        d = self._driver
+        self._servo_states.publish(servo_states_msg(
+            d.statuses(), d.mapping, d.limits, time.monotonic(), self._stamp_ns()))
+
+    def _read_rate(self) -> float:
+        recent = [t for t in self._reads if t >= time.monotonic() - 2.0]
+        return (len(recent) - 1) / (recent[-1] - recent[0]) if len(recent) > 2 else 0.0
+
+    def _publish_diagnostics(self) -> None:
+        d = self._driver
+        healths = d.diagnostics()
+        c = d.config
+        if d.state is DriverState.WATCHDOG:
+            bus = healths[0]
+            healths[0] = replace(bus, message=f'{bus.message}: {c.on_timeout.value} applied')
+        extra = {'on_timeout': c.on_timeout.value, 'on_shutdown': c.on_shutdown.value,
+                 'read_rate_hz': f'{self._read_rate():.1f}',
+                 'refused_commands': str(self._refused), 'dropped_commands': str(self._dropped)}
+        self._diagnostics.publish(diagnostic_array(healths, c.port, d.mapping.ids, extra,
+                                                   self._stamp_ns()))
+
+    def destroy_node(self) -> None:
+        """Stop the worker, which applies ``on_shutdown`` (hold or unload) last; then destroy."""
+        with self._cv:
+            self._stopping = True
+            self._cv.notify()
+        self._worker.join(timeout=10.0)
+        if self._worker.is_alive():
+            self.get_logger().error('bus worker did not stop within 10 s; on_shutdown not '
+                                    'confirmed')
+        elif self._shutdown_on_bus:
+            action = self._driver.config.on_shutdown.value
+            self.get_logger().info(f'bus shut down: on_shutdown {action} sent to every servo')
+        else:
+            self.get_logger().warning('bus shut down while the port was unavailable: '
+                                      'on_shutdown not applied')
+        super().destroy_node()
+
+
+def main(args=None):
+    """Run the bus node until shutdown (``ros2 run worm_driver bus``)."""
+    ros.init(args=args)
+    node = None
+    try:
+        node = BusNode()
+        ros.spin(node)
+    except (KeyboardInterrupt, ros.ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        ros.try_shutdown()

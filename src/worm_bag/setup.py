@@ -29,5 +29,8 @@ setup(
         'worm.verbs': [
             'bag = worm_bag.verbs.bag:register',
         ],
+        'worm_bag.sources': [
+            'runtime = worm_bag.recorder_node:make_source',
+        ],
     },
 )

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import signal
 import sys
 
+from worm_common.errors import WormError
 from worm_common.rosargs import remove_ros_args
 from worm_driver.verbs.bus import register
 
@@ -30,7 +31,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     ns = parser.parse_args(['bus', 'emulate', *args])
     # A process started in the background of a shell inherits SIGINT ignored; stop on it anyway.
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    return int(ns.func(ns))
+    try:
+        return int(ns.func(ns))
+    except KeyboardInterrupt:  # SIGINT before the emulator's own wait loop: a clean stop too
+        return 0
+    except WormError as err:
+        print(f'virtual_bus: error: {err}', file=sys.stderr)
+        return 2
 
 
 if __name__ == '__main__':

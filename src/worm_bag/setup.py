@@ -25,6 +25,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
+            'record = worm_bag.record_main:main',
         ],
         'worm.verbs': [
             'bag = worm_bag.verbs.bag:register',

@@ -1,0 +1,36 @@
+# The real robot: LX-16A bus node on a serial port + planner + controller.
+launch:
+- arg: {name: namespace, default: worm, description: namespace of every node}
+- arg: {name: port, default: /dev/ttyUSB0, description: serial port of the LX-16A adapter}
+- arg: {name: law, default: pd, description: 'control law: pd, pid, fpid or smc'}
+- arg: {name: step, default: '0.02', description: 'step length eta per gait cycle [m]'}
+- arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
+- arg: {name: cycles, default: '0', description: 'gait cycles to run; 0 = until stopped'}
+- arg: {name: start, default: 'false', description: 'start the gait at once'}
+- arg: {name: record, default: 'false', description: 'record every topic into a bag'}
+- arg: {name: bag, default: '', description: 'bag directory (default rosbag2_<date>)'}
+- group:
+    children:
+    - push-ros-namespace: {namespace: $(var namespace)}
+    - node:
+        pkg: worm_driver
+        exec: bus
+        name: bus
+        param:
+        - {from: $(find-pkg-share worm_driver)/config/bus.yaml}
+        - {name: port, value: $(var port)}
+    - include:
+        file: $(find-pkg-share worm_bringup)/launch/motion.launch.yaml
+        arg:
+        - {name: law, value: $(var law)}
+        - {name: mode, value: servo}
+        - {name: step, value: $(var step)}
+        - {name: phase_time, value: $(var phase_time)}
+        - {name: cycles, value: $(var cycles)}
+        - {name: start, value: $(var start)}
+- node:
+    if: $(var record)
+    pkg: worm_bag
+    exec: record
+    name: recorder
+    args: --output=$(var bag) --all

@@ -1,0 +1,45 @@
+# The sim is the robot: twin in mode sim + planner + controller, no hardware.
+launch:
+- arg: {name: namespace, default: worm, description: namespace of every node}
+- arg: {name: surface, default: wood, description: 'wood, paper, rugged_fabric, smooth_fabric'}
+- arg: {name: scene, default: '', description: 'obstacles: a scene .yaml path, or empty'}
+- arg: {name: law, default: pd, description: 'control law: pd, pid, fpid or smc'}
+- arg: {name: mode, default: servo, description: 'servo (position targets) or torque'}
+- arg: {name: step, default: '0.02', description: 'step length eta per gait cycle [m]'}
+- arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
+- arg: {name: cycles, default: '0', description: 'gait cycles to run; 0 = until stopped'}
+- arg: {name: start, default: 'false', description: 'start the gait at once'}
+- arg: {name: stop_distance, default: '0.0', description: 'halt below this range [m]; 0 = off'}
+- arg: {name: gui, default: 'false', description: 'open the PyBullet window'}
+- arg: {name: record, default: 'false', description: 'record every topic into a bag'}
+- arg: {name: bag, default: '', description: 'bag directory (default rosbag2_<date>)'}
+- group:
+    children:
+    - push-ros-namespace: {namespace: $(var namespace)}
+    - node:
+        pkg: worm_sim
+        exec: twin
+        name: twin
+        param:
+        - {from: $(find-pkg-share worm_sim)/config/twin.yaml}
+        - {name: mode, value: sim}
+        - {name: control, value: $(var mode)}
+        - {name: surface, value: $(var surface)}
+        - {name: scene, value: $(var scene)}
+        - {name: gui, value: $(var gui)}
+    - include:
+        file: $(find-pkg-share worm_bringup)/launch/motion.launch.yaml
+        arg:
+        - {name: law, value: $(var law)}
+        - {name: mode, value: $(var mode)}
+        - {name: step, value: $(var step)}
+        - {name: phase_time, value: $(var phase_time)}
+        - {name: cycles, value: $(var cycles)}
+        - {name: start, value: $(var start)}
+        - {name: stop_distance, value: $(var stop_distance)}
+- node:
+    if: $(var record)
+    pkg: worm_bag
+    exec: record
+    name: recorder
+    args: --output=$(var bag) --all

@@ -1,0 +1,109 @@
+"""
+The main job's watcher: a node that waits for the emulated system, starts the gait and follows it.
+
+It subscribes to the system's status topics, publishes one ``gait/command`` (reliable, transient
+local) when everything runs, and reports progress until the planner is back home after the
+requested cycles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import time
+from typing import Any, Callable
+
+from worm_common import messages, ros
+
+
+__all__ = ['DemoMonitor', 'GaitRequest']
+
+_STATES = {0: 'IDLE', 1: 'RUNNING', 2: 'PAUSED', 3: 'STOPPING', 4: 'HALTED'}
+
+
+@dataclass(frozen=True)
+class GaitRequest:
+    """The gait the main job runs."""
+
+    step_length: float
+    phase_time: float
+    cycles: int
+
+
+class DemoMonitor(ros.Node):
+    """Watches /<ns>/joint_states, twin/joint_states, gait/status; sends the gait command."""
+
+    def __init__(self, namespace: str, say: Callable[[str], None]) -> None:
+        super().__init__('worm_demo', namespace=namespace)
+        self._say = say
+        self.counts = {'joint_states': 0, 'twin/joint_states': 0}
+        self.status: Any = None
+        self.divergence: Any = None
+        self.ran = False
+        for topic in self.counts:
+            self.create_subscription(messages.JointState, topic,
+                                     lambda _m, t=topic: self._count(t), 10)
+        self.create_subscription(messages.GaitStatus, 'gait/status', self._on_status, 10)
+        self.create_subscription(messages.TwinDivergence, 'twin/divergence', self._on_div, 10)
+        latched = ros.QoSProfile(depth=1, durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
+        self._command = self.create_publisher(messages.GaitCommand, 'gait/command', latched)
+        self._last_key: tuple[Any, ...] = ()
+
+    def _count(self, topic: str) -> None:
+        self.counts[topic] += 1
+
+    def _on_div(self, msg: Any) -> None:
+        self.divergence = msg
+
+    def _on_status(self, msg: Any) -> None:
+        self.status = msg
+        if msg.state == 1:
+            self.ran = True
+        line = (f'gait: {_STATES.get(msg.state, msg.state)} cycle {msg.cycle}/'
+                f'{msg.cycles_requested} {msg.phase} {100 * msg.phase_progress:3.0f} %')
+        if self.divergence is not None:
+            line += f' | twin divergence RMS {math.degrees(self.divergence.rms_total):.2f} deg'
+        if msg.reason:
+            line += f' | {msg.reason}'
+        key = (msg.state, msg.cycle, msg.phase, int(4 * msg.phase_progress), msg.reason)
+        if key != self._last_key:
+            self._last_key = key
+            self._say(line)
+
+    def system_up(self) -> bool:
+        """Hardware and twin joint states flow, and the planner reports."""
+        return all(n > 3 for n in self.counts.values()) and self.status is not None
+
+    def recorder_ready(self, min_subscribers: int = 2) -> bool:
+        """The recorder (beside us) subscribes to the planner's status."""
+        return self.count_subscribers('gait/status') >= min_subscribers
+
+    def start(self, gait: GaitRequest) -> None:
+        """Publish the START command."""
+        msg = messages.GaitCommand(action=messages.GaitCommand.START,
+                                   step_length=float(gait.step_length),
+                                   phase_time=float(gait.phase_time), cycles=int(gait.cycles),
+                                   direction=messages.GaitCommand.HEAD_FORWARD)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._command.publish(msg)
+
+    def finished(self, gait: GaitRequest) -> bool:
+        """The gait ran and the planner is home after the requested cycles."""
+        s = self.status
+        return self.ran and s is not None and s.state == 0 and s.cycle >= gait.cycles
+
+    def refused(self) -> str:
+        """The planner's reason if it refused the command or halted."""
+        s = self.status
+        return s.reason if s is not None and s.state in (0, 4) and s.reason else ''
+
+
+def spin_until(node: DemoMonitor, done: Callable[[], bool], timeout: float,
+               alive: Callable[[], bool]) -> bool:
+    """Spin ``node`` until ``done()``; False on timeout or when ``alive()`` turns false."""
+    end = time.monotonic() + timeout
+    while not done():
+        if time.monotonic() > end or not alive() or not ros.ok():
+            return False
+        ros.spin_once(node, timeout_sec=0.2)
+    return True

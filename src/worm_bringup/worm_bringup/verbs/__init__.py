@@ -1,0 +1,1 @@
+"""The worm command verbs of worm_bringup: demo."""

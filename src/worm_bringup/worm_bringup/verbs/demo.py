@@ -1,0 +1,127 @@
+"""
+``worm demo``: the main job. The whole twin on the virtual LX-16A bus, headless, for a few gait
+cycles; it records a bag and prints the comparison report (hardware vs twin divergence,
+displacement per cycle, controller tracking), with plots in the folder it names.
+"""
+
+from __future__ import annotations
+
+import argparse
+from datetime import datetime
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+from typing import Any
+
+
+__all__ = ['register']
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``worm demo``."""
+    p = sub.add_parser('demo', help='the main job: the whole twin on the virtual bus, headless')
+    p.add_argument('--cycles', type=int, default=3, help='gait cycles to run (default 3)')
+    p.add_argument('--step', type=float, default=0.02, help='step length eta [m]')
+    p.add_argument('--phase-time', type=float, default=1.0, help='each transition [s]')
+    p.add_argument('--law', default='pd', choices=['pd', 'pid', 'fpid', 'smc'])
+    p.add_argument('--surface', default='wood')
+    p.add_argument('--gui', action='store_true', help='show the PyBullet window')
+    p.add_argument('--out', help='output folder (default out/demo-<date-time>)')
+    p.add_argument('--timeout', type=float, default=60.0,
+                   help='seconds to wait for the system to come up')
+    p.set_defaults(func=run)
+
+
+def _say(text: str) -> None:
+    print(f'[demo] {text}', flush=True)
+
+
+def _launch(args: argparse.Namespace, out: Path, env: dict[str, str]) -> subprocess.Popen[bytes]:
+    worm = str(Path(sys.executable).parent / 'worm')
+    argv = [worm, 'launch', 'worm_bringup', 'emulated.launch.yaml', f'port:={out / "ttyV0"}',
+            'record:=true', f'bag:={out / "bag"}', f'gui:={str(args.gui).lower()}',
+            f'law:={args.law}', f'surface:={args.surface}']
+    log = open(out / 'launch.log', 'wb')
+    _say('starting: ' + ' '.join(argv[1:]))
+    return subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def _stop(proc: subprocess.Popen[bytes]) -> int:
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            return proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+    return proc.wait()
+
+
+def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes]) -> str:
+    """Wait for the system, run the gait; '' on success, else what went wrong."""
+    from worm_bringup.demo_node import DemoMonitor, GaitRequest, spin_until
+    from worm_common import ros
+    ros.init(args=[])
+    node = DemoMonitor('/worm', _say)
+    alive = lambda: launch.poll() is None  # noqa: E731
+    try:
+        t0 = time.monotonic()
+        if not spin_until(node, node.system_up, args.timeout, alive):
+            return f'the system did not come up in {args.timeout} s (joint states: {node.counts})'
+        if not spin_until(node, node.recorder_ready, 30.0, alive):
+            return 'the recorder never subscribed'
+        _say(f'system up in {time.monotonic() - t0:.1f} s: bus on the virtual LX-16A bus, twin, '
+             'planner, controller, recorder')
+        gait = GaitRequest(args.step, args.phase_time, args.cycles)
+        node.start(gait)
+        _say(f'gait: {gait.cycles} cycles, step {gait.step_length * 100:g} cm, '
+             f'{gait.phase_time:g} s per transition')
+        budget = 3 * gait.phase_time * gait.cycles * 2 + 30
+        if not spin_until(node, lambda: node.finished(gait) or bool(node.refused()), budget,
+                          alive):
+            return 'the gait did not finish in time'
+        return node.refused() if not node.finished(gait) else ''
+    finally:
+        node.destroy_node()
+        ros.try_shutdown()
+
+
+def _report(out: Path) -> dict[str, Any]:
+    from worm_bag.analysis import build_report, CompareOptions
+    from worm_bag.plots import write_plots
+    from worm_bag.report import to_dict, to_markdown
+    # In the emulated scenario the twin estimates the odometry the robot cannot measure.
+    options = CompareOptions(odom='/worm/twin/odom')
+    report = build_report(str(out / 'bag'), None, options)
+    print(to_markdown(report), end='')
+    (out / 'report.json').write_text(json.dumps(to_dict(report), indent=2))
+    written = write_plots(report, out / 'plots')
+    _say(f'{len(written)} plots in {out / "plots"}; report.json and launch.log in {out}')
+    return to_dict(report)
+
+
+def run(args: argparse.Namespace) -> int:
+    """The main job."""
+    out = Path(args.out or Path('out') / datetime.now().strftime('demo-%Y%m%d-%H%M%S')).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    launch = _launch(args, out, env)
+    try:
+        problem = _run_gait(args, launch)
+    except KeyboardInterrupt:
+        problem = 'interrupted'
+    finally:
+        code = _stop(launch)
+    _say(f'launch stopped (exit {code}); the bag is closed')
+    if problem:
+        _say(f'FAILED: {problem}; the last lines of {out / "launch.log"}:')
+        print(''.join((out / 'launch.log').read_text(errors='replace').splitlines(True)[-30:]))
+        return 1
+    _report(out)
+    return 0

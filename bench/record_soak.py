@@ -23,6 +23,7 @@ import time
 import numpy as np
 import psutil
 from rosbags.highlevel import AnyReader
+
 from worm_bag.recorder import BagRecorder, format_progress
 from worm_bag.samples import random_cdr
 

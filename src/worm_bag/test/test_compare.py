@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from worm_bag.analysis import build_report, CompareOptions
 from worm_bag.compare import estimate_lag
 from worm_bag.errors import (

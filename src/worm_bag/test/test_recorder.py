@@ -5,12 +5,12 @@ import threading
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
+import yaml
+
 from worm_bag.errors import BagClosedError, BagTopicError, BagWriteError
 from worm_bag.qos import DEFAULT_QOS, QosProfile, SENSOR_DATA_QOS
 from worm_bag.recorder import BagRecorder, format_progress
 from worm_bag.samples import PUBLISHED_TYPES, random_cdr
-import yaml
-
 from worm_common.interfaces import typestore
 
 

@@ -4,12 +4,13 @@ import threading
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
+import yaml
+
 from worm_bag.errors import BagTopicError, BagWriteError
 from worm_bag.qos import SENSOR_DATA_QOS
 from worm_bag.recorder import BagRecorder
 from worm_bag.samples import random_cdr
 from worm_bag.source import DiscoveredTopic, RecordSession, run_record
-import yaml
 
 
 class ScriptedSource:

@@ -1,7 +1,9 @@
 """
-``worm demo``: the main job. The whole twin on the virtual LX-16A bus, headless, for a few gait
-cycles; it records a bag and prints the comparison report (hardware vs twin divergence,
-displacement per cycle, controller tracking), with plots in the folder it names.
+``worm demo``: the main job.
+
+The whole twin on the virtual LX-16A bus, headless, for a few gait cycles; it records a bag and
+prints the comparison report (hardware vs twin divergence, displacement per cycle, controller
+tracking), with plots in the folder it names.
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """
 Glue of the ``bus`` node: its parameter table, and core values → ROS messages.
 
-No rclpy import: message classes come from ``worm_common.messages``, so the functions run on
-either backend. :data:`PARAMETERS` is the one place the node's parameters are declared (name,
+No rclpy import: message classes come from ``worm_common.messages``, imported when a builder is
+called (not at import), so this module loads without ROS or DDS and the functions run on either
+backend. :data:`PARAMETERS` is the one place the node's parameters are declared (name,
 default from :class:`~worm_driver.config.DriverConfig`, description, whether it may change at
 run time); :func:`config_from` and :func:`reconfigure` turn parameter values into a validated
 config.
@@ -17,7 +18,6 @@ import logging
 import math
 from typing import Any
 
-from worm_common import messages
 from worm_driver.config import DriverConfig
 from worm_driver.driver_types import JointStateSample
 from worm_driver.errors import DriverConfigError
@@ -142,13 +142,18 @@ class ForwardHandler(logging.Handler):
             self._ros.info(text)
 
 
+def _messages() -> Any:
+    from worm_common import messages
+    return messages
+
+
 def _stamp(msg: Any, ns: int) -> None:
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(max(ns, 0), 1_000_000_000)
 
 
 def joint_state_msg(sample: JointStateSample, stamp_ns: int) -> Any:
     """sensor_msgs/JointState of the joints that answered, stamped at the read."""
-    msg = messages.JointState(name=list(sample.names),
+    msg = _messages().JointState(name=list(sample.names),
                               position=[float(v) for v in sample.positions],
                               velocity=[float(v) for v in sample.velocities])
     _stamp(msg, stamp_ns)
@@ -168,6 +173,7 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
     ``timeouts`` counts every failed read of the servo (the core does not split them by cause)
     and ``bad_replies`` is 0; ``mode`` is always MODE_SERVO (the driver never selects motor mode).
     """
+    messages = _messages()
     servo = messages.ServoState
     out = []
     for s in statuses:
@@ -189,6 +195,7 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
 
 
 def _status(health: Health, hardware_id: str, extra: Mapping[str, str]) -> Any:
+    messages = _messages()
     status = messages.DiagnosticStatus(
         name=health.name, message=health.message, hardware_id=hardware_id,
         values=[messages.KeyValue(key=k, value=v)
@@ -207,6 +214,6 @@ def diagnostic_array(healths: list[Health], port: str, ids: Iterable[int],
     """
     statuses = [_status(healths[0], port, bus_extra)]
     statuses += [_status(h, f'{port}/{sid}', {}) for h, sid in zip(healths[1:], ids, strict=True)]
-    msg = messages.DiagnosticArray(status=statuses)
+    msg = _messages().DiagnosticArray(status=statuses)
     _stamp(msg, stamp_ns)
     return msg

@@ -19,6 +19,7 @@ from dataclasses import replace
 import logging
 import threading
 import time
+import traceback
 from typing import Any
 
 from worm_common import messages, ros
@@ -77,7 +78,8 @@ class BusNode(ros.Node):
         self._diagnostics = self.create_publisher(messages.DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(messages.JointState, 'joint_commands', self._on_command, 10)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self._worker = threading.Thread(target=self._run, name='bus-worker', daemon=True)
+        self._worker_error: BaseException | None = None
+        self._worker = threading.Thread(target=self._work, name='bus-worker', daemon=True)
         self._worker.start()
         self.get_logger().info(
             f'bus up on {config.port} at {config.baud} Bd: ids {list(config.ids)}, joints '
@@ -115,6 +117,17 @@ class BusNode(ros.Node):
         return ros.SetParametersResult(successful=True, reason='')
 
     # Worker side ------------------------------------------------------------------------
+    def _work(self) -> None:
+        """The worker thread; an unexpected error stops the node (destroy_node re-raises it)."""
+        try:
+            self._run()
+        except Exception as err:  # a bug, not a bus error: those never leave the core
+            self._worker_error = err
+            self.get_logger().fatal(f'bus worker failed; shutting down:\n{traceback.format_exc()}')
+            self._shutdown_on_bus = self._driver.bus is not None
+            self._driver.shutdown()
+            self.context.try_shutdown()
+
     def _run(self) -> None:
         """The worker: commands as they come, a read every 1/read_rate s, then shutdown."""
         next_read = next_states = next_diag = time.monotonic()
@@ -216,6 +229,8 @@ class BusNode(ros.Node):
             self.get_logger().warning('bus shut down while the port was unavailable: '
                                       'on_shutdown not applied')
         super().destroy_node()
+        if self._worker_error is not None:
+            raise RuntimeError('the bus worker failed') from self._worker_error
 
 
 def main(args=None):

@@ -184,6 +184,10 @@ def test_missing_servo_is_reported_while_the_others_keep_publishing(
     for sid in (1, 2, 4, 5):
         assert status[f'bus: servo {sid} (joint_{sid})']['level'] == 0
     collect(probe, 'joint_states', 20, lambda r: r['name'] == others, after=line)
+    diag, _ = collect(probe, '/diagnostics', 1, after=line)
+    rate = float(diag[0]['status']['bus']['values']['read_rate_hz'])
+    print(f'\nread rate with servo 3 missing: {rate:.1f} Hz (read_rate 50)')
+    assert rate > 25.0
     states, _ = collect(probe, 'servo_states', 1, after=line)
     missing = servo(states[0], 3)
     assert not missing['responding'] and missing['timeouts'] > 0

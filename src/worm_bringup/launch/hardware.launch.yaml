@@ -3,6 +3,7 @@ launch:
 - arg: {name: namespace, default: worm, description: namespace of every node}
 - arg: {name: port, default: /dev/ttyUSB0, description: serial port of the LX-16A adapter}
 - arg: {name: law, default: pd, description: 'control law: pd, pid, fpid or smc'}
+- arg: {name: kp, default: '0.25', description: 'proportional gain (thesis hardware gain 0.7)'}
 - arg: {name: step, default: '0.02', description: 'step length eta per gait cycle [m]'}
 - arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
 - arg: {name: cycles, default: '0', description: 'gait cycles to run; 0 = until stopped'}
@@ -23,6 +24,7 @@ launch:
         file: $(find-pkg-share worm_bringup)/launch/motion.launch.yaml
         arg:
         - {name: law, value: $(var law)}
+        - {name: kp, value: $(var kp)}
         - {name: mode, value: servo}
         - {name: step, value: $(var step)}
         - {name: phase_time, value: $(var phase_time)}

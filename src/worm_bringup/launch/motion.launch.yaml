@@ -3,6 +3,7 @@
 launch:
 - arg: {name: law, default: pd, description: 'control law: pd, pid, fpid or smc'}
 - arg: {name: mode, default: servo, description: 'servo (position targets) or torque (sim only)'}
+- arg: {name: kp, default: '0.25', description: 'proportional gain (thesis hardware gain 0.7; see docs/bringup.md)'}
 - arg: {name: step, default: '0.02', description: 'step length eta per gait cycle [m]'}
 - arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
 - arg: {name: cycles, default: '0', description: 'gait cycles to run; 0 = until stopped'}
@@ -27,3 +28,4 @@ launch:
     - {from: $(find-pkg-share worm_control)/config/controller.yaml}
     - {name: law, value: $(var law)}
     - {name: mode, value: $(var mode)}
+    - {name: kp, value: $(var kp)}

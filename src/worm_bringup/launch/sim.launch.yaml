@@ -4,6 +4,7 @@ launch:
 - arg: {name: surface, default: wood, description: 'wood, paper, rugged_fabric, smooth_fabric'}
 - arg: {name: scene, default: '', description: 'obstacles: a scene .yaml path, or empty'}
 - arg: {name: law, default: pd, description: 'control law: pd, pid, fpid or smc'}
+- arg: {name: kp, default: '0.25', description: 'proportional gain (thesis hardware gain 0.7)'}
 - arg: {name: mode, default: servo, description: 'servo (position targets) or torque'}
 - arg: {name: step, default: '0.02', description: 'step length eta per gait cycle [m]'}
 - arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
@@ -11,6 +12,8 @@ launch:
 - arg: {name: start, default: 'false', description: 'start the gait at once'}
 - arg: {name: stop_distance, default: '0.0', description: 'halt below this range [m]; 0 = off'}
 - arg: {name: gui, default: 'false', description: 'open the PyBullet window'}
+- arg: {name: physics_rate, default: '500.0', description: 'twin physics rate [Hz] (docs/sim.md)'}
+- arg: {name: solver_iterations, default: '100', description: 'twin solver iterations'}
 - arg: {name: record, default: 'false', description: 'record every topic into a bag'}
 - arg: {name: bag, default: '', description: 'bag directory (default rosbag2_<date>)'}
 - group:
@@ -27,10 +30,13 @@ launch:
         - {name: surface, value: $(var surface)}
         - {name: scene, value: $(var scene)}
         - {name: gui, value: $(var gui)}
+        - {name: physics_rate, value: $(var physics_rate)}
+        - {name: solver_iterations, value: $(var solver_iterations)}
     - include:
         file: $(find-pkg-share worm_bringup)/launch/motion.launch.yaml
         arg:
         - {name: law, value: $(var law)}
+        - {name: kp, value: $(var kp)}
         - {name: mode, value: $(var mode)}
         - {name: step, value: $(var step)}
         - {name: phase_time, value: $(var phase_time)}

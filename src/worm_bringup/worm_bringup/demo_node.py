@@ -45,18 +45,32 @@ class DemoMonitor(ros.Node):
                                      lambda _m, t=topic: self._count(t), 10)
         self.create_subscription(messages.GaitStatus, 'gait/status', self._on_status, 10)
         self.create_subscription(messages.TwinDivergence, 'twin/divergence', self._on_div, 10)
+        self.odom_stamp = 0.0
+        self.create_subscription(messages.Odometry, 'twin/odom', self._on_odom, 10)
         latched = ros.QoSProfile(depth=1, durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
         self._command = self.create_publisher(messages.GaitCommand, 'gait/command', latched)
         self._last_key: tuple[Any, ...] = ()
+        self._statuses = 0
 
     def _count(self, topic: str) -> None:
         self.counts[topic] += 1
+
+    def _on_odom(self, msg: Any) -> None:
+        self.odom_stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+
+    def odometry_after(self, margin: float = 0.3) -> bool:
+        """The twin's odometry covers the last status by ``margin`` [s] (the bag's last cycle)."""
+        s = self.status
+        if s is None:
+            return False
+        return self.odom_stamp >= s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec + margin
 
     def _on_div(self, msg: Any) -> None:
         self.divergence = msg
 
     def _on_status(self, msg: Any) -> None:
         self.status = msg
+        self._statuses += 1
         if msg.state == 1:
             self.ran = True
         line = (f'gait: {_STATES.get(msg.state, msg.state)} cycle {msg.cycle}/'
@@ -75,8 +89,13 @@ class DemoMonitor(ros.Node):
         return all(n > 3 for n in self.counts.values()) and self.status is not None
 
     def recorder_ready(self, min_subscribers: int = 2) -> bool:
-        """The recorder (beside us) subscribes to the planner's status."""
-        return self.count_subscribers('gait/status') >= min_subscribers
+        """The recorder (beside us) subscribes to what the report needs."""
+        return all(self.count_subscribers(t) >= min_subscribers
+                   for t in ('gait/status', 'twin/odom', 'joint_states', 'twin/joint_states'))
+
+    def statuses_seen(self) -> int:
+        """gait/status messages received so far."""
+        return self._statuses
 
     def start(self, gait: GaitRequest) -> None:
         """Publish the START command."""

@@ -29,6 +29,22 @@ from worm_control.laws import FPID, Law, LawInput, PD, PID, SMC
 __all__ = ['ControlOutput', 'Controller', 'build_law']
 
 
+#: Longest extrapolation of an input to the control instant [s].
+EXTRAPOLATION_LIMIT = 0.1
+
+
+def _at(signal: _Signal, when: float | np.ndarray) -> np.ndarray:
+    """
+    The signal at ``when`` (per joint), moved from its stamp with its own velocity.
+
+    Setpoints and measurements come from publishers that are not synchronised with the control
+    timer; pairing the last samples as they are would put their sampling phase into the error as
+    jitter of size velocity x period. The shift is capped so that a late input cannot run away.
+    """
+    shift = np.clip(when - signal.stamp, -EXTRAPOLATION_LIMIT, EXTRAPOLATION_LIMIT)
+    return signal.position + signal.velocity * shift
+
+
 def build_law(config: ControllerConfig, model: JointModel | None = None) -> Law:
     """The law that ``config`` names, with its per-joint gains and limits."""
     c, n = config, config.n
@@ -199,11 +215,14 @@ class Controller:
         if dt <= 0:
             return self._hold(f'time did not advance (dt = {dt})')
         sp, ms = self._setpoint, self._measured
-        out = self.law.step(LawInput(sp.position, sp.velocity, ms.position, ms.velocity), dt)
+        # The error is taken at the measurement's instant: the setpoint is carried there with
+        # its own velocity, so the sampling phase of two unsynchronised streams is not in it.
+        desired = _at(sp, ms.stamp)
+        out = self.law.step(LawInput(desired, sp.velocity, ms.position, ms.velocity), dt)
         command = out.u
         if self.config.mode == 'servo':
-            command = np.clip(sp.position + out.u, self._limits[:, 0], self._limits[:, 1])
+            command = np.clip(_at(sp, now) + out.u, self._limits[:, 0], self._limits[:, 1])
         self._last, self._last_time = command.copy(), now
-        return ControlOutput(names, command, out.components, sp.position - ms.position,
+        return ControlOutput(names, command, out.components, desired - ms.position,
                              stale=False, ready=True, law=self.config.law,
                              mode=self.config.mode)

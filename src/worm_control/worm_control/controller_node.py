@@ -2,7 +2,7 @@
 The joint controller node: ``joint_setpoints`` + ``joint_states`` in, ``joint_commands`` out.
 
 A thin layer over ``worm_control.controller.Controller``: parameters → ``ControllerConfig``,
-messages → ``set_setpoint`` / ``set_measurement`` (stamped with the node clock's receive time),
+messages → ``set_setpoint`` / ``set_measurement`` (at their header stamps, or the receive time),
 a timer at ``rate`` → ``update(now)`` with ``dt`` from node-clock differences. Publishes
 ``joint_commands`` (positions in servo mode, efforts in torque mode, robot joint order),
 ``controller/state`` (worm_msgs/ControllerState) and its health on ``/diagnostics``. Nothing is
@@ -52,6 +52,8 @@ PARAMETERS: dict[str, tuple[Any, str, str]] = {
                   'use_model'),
 }
 _DYNAMIC = ('kp', 'kd', 'ki', 'lam', 'mu', 'beta', 'ks', 'output_limit', 'integral_limit')
+#: Header stamps older than this against the node clock are not trusted [s].
+_STAMP_TRUST = 1.0
 _REASONS_LOGGED = 32
 
 
@@ -141,10 +143,20 @@ class ControllerNode(ros.Node):
     def _on_measurement(self, msg: Any) -> None:
         self._accept('joint_states', msg, self._controller.set_measurement, self._measured)
 
+    def _stamp(self, msg: Any) -> float:
+        """The message's header stamp (when its data was sampled), else the receive time.
+
+        A stamp ahead of the node clock, or far behind it, comes from another clock (a sim
+        publishing its own time to a wall-clock node): the receive time is used instead.
+        """
+        now = self._now()
+        stamped = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        return stamped if now - _STAMP_TRUST < stamped <= now + 1e-3 else now
+
     def _accept(self, topic: str, msg: Any, setter: Any, latest: np.ndarray) -> None:
         names, positions = list(msg.name), list(msg.position)
         try:
-            setter(names, positions, list(msg.velocity), stamp=self._now())
+            setter(names, positions, list(msg.velocity), stamp=self._stamp(msg))
         except InputError as err:
             self._refuse(topic, err)
             return

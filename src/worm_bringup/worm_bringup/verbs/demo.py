@@ -76,6 +76,9 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes]) -> str:
             return f'the system did not come up in {args.timeout} s (joint states: {node.counts})'
         if not spin_until(node, node.recorder_ready, 30.0, alive):
             return 'the recorder never subscribed'
+        # A few idle statuses in the bag before the start: the first cycle is measured whole.
+        seen = node.statuses_seen()
+        spin_until(node, lambda: node.statuses_seen() >= seen + 3, 5.0, alive)
         _say(f'system up in {time.monotonic() - t0:.1f} s: bus on the virtual LX-16A bus, twin, '
              'planner, controller, recorder')
         gait = GaitRequest(args.step, args.phase_time, args.cycles)
@@ -86,7 +89,11 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes]) -> str:
         if not spin_until(node, lambda: node.finished(gait) or bool(node.refused()), budget,
                           alive):
             return 'the gait did not finish in time'
-        return node.refused() if not node.finished(gait) else ''
+        if not node.finished(gait):
+            return node.refused()
+        # Let the bag take the twin's odometry past the last cycle's end.
+        spin_until(node, node.odometry_after, 5.0, alive)
+        return ''
     finally:
         node.destroy_node()
         ros.try_shutdown()

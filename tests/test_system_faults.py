@@ -1,0 +1,314 @@
+"""
+The whole system under faults: a killed bus node, an unplugged adapter, an obstacle, bad input.
+
+Real processes in their own ROS domain: the emulated scenario (virtual LX-16A bus, bus node, twin,
+planner, controller) or the sim scenario, watched and driven through the real topics by
+tests/nodes/system_probe.py (JSON lines out, orders in through a FIFO).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+import json
+import math
+import os
+from pathlib import Path
+import re
+import shlex
+import signal
+import subprocess
+import time
+from typing import Any
+
+import pytest
+
+from tests.support import Proc, ProcessGroup, WORM
+from worm_common.robot import default_robot
+
+
+PROBE = Path(__file__).parent / 'nodes' / 'system_probe.py'
+NAMES = list(default_robot().joint_names)
+#: The scenario's flowing topics, each must carry a message within this time [s].
+FLOW_TIMEOUT = 5.0
+Record = dict[str, Any]
+START, HALTED, IDLE, RUNNING = 1, 4, 0, 1
+
+
+class Probe:
+    """tests/nodes/system_probe.py: records out (``t`` on time.monotonic()), orders in."""
+
+    def __init__(self, procs: ProcessGroup, tmp_path: Path, *topics: str) -> None:
+        fifo = tmp_path / 'orders'
+        os.mkfifo(fifo)
+        self._fd = os.open(fifo, os.O_RDWR)     # never blocks; the probe reads when it is up
+        params = ['-p', f'topics:={json.dumps(list(topics))}'] if topics else []
+        self.proc: Proc = procs.python('probe', PROBE, str(fifo), '--ros-args',
+                                       '-r', '__ns:=/worm', *params)
+
+    def close(self) -> None:
+        os.close(self._fd)
+
+    def send(self, **order: Any) -> None:
+        os.write(self._fd, (json.dumps(order) + '\n').encode())
+
+    def gait(self, action: int = START, **fields: Any) -> None:
+        self.send(gait={'action': action, **fields})
+
+    def joints(self, topic: str, position: list[float], names: list[str] = NAMES,
+               subscribers: int = 1) -> None:
+        self.send(joints={'topic': topic, 'name': names, 'position': position},
+                  subscribers=subscribers)
+
+    def mark(self) -> int:
+        """The index of the next output line."""
+        return len(self.proc.lines)
+
+    def records(self, topic: str, after: int = 0) -> Iterator[Record]:
+        for i, line in enumerate(list(self.proc.lines[after:]), after):
+            if line.startswith('{'):
+                rec = json.loads(line)
+                if rec.get('topic') == topic:
+                    rec['line'] = i
+                    yield rec
+
+    def wait(self, topic: str, pred: Callable[[Record], bool] = lambda r: True, after: int = 0,
+             timeout: float = 10.0) -> Record:
+        """The first ``topic`` record from line ``after`` on matching ``pred``."""
+        deadline = time.monotonic() + timeout
+        while True:
+            for rec in self.records(topic, after):
+                after = rec['line'] + 1
+                if pred(rec):
+                    return rec
+            if self.proc.popen.poll() is not None:
+                raise AssertionError(f'probe exited ({self.proc.popen.poll()})')
+            if time.monotonic() > deadline:
+                raise AssertionError(f'no {topic} record as expected in {timeout} s')
+            time.sleep(0.05)        # poll interval of the collected output, bounded
+
+    def flowing(self, topics: tuple[str, ...], after: int) -> None:
+        """Each of ``topics`` carries a message after line ``after``."""
+        for topic in topics:
+            self.wait(topic, after=after, timeout=FLOW_TIMEOUT)
+
+
+@pytest.fixture
+def probe_factory(procs: ProcessGroup, tmp_path: Path) -> Iterator[Callable[..., Probe]]:
+    made: list[Probe] = []
+
+    def make(*topics: str) -> Probe:
+        made.append(Probe(procs, tmp_path, *topics))
+        return made[-1]
+    yield make
+    for p in made:
+        p.close()
+
+
+def diag(name: str, pred: Callable[[Record], bool] = lambda r: True) -> Callable[[Record], bool]:
+    """A predicate on /diagnostics records of the status ``name``."""
+    return lambda r: r['name'] == name and pred(r)
+
+
+def launch(procs: ProcessGroup, tmp_path: Path, scenario: str, *args: str) -> Proc:
+    """``worm launch worm_bringup <scenario>`` with ``args``; returns when it runs."""
+    proc = procs.worm('launch', 'launch', 'worm_bringup', scenario, *args)
+    proc.wait_for(r'\[twin-\d+\].*twin up', timeout=30)
+    return proc
+
+
+def pid_of(launch_proc: Proc, executable: str) -> int:
+    """The pid the launch reports for ``executable``'s process."""
+    m = launch_proc.wait_for(rf'\[{executable}-\d+\]: process started with pid \[(\d+)\]')
+    return int(m.group(1))
+
+
+def assert_alive(launch_proc: Proc) -> None:
+    assert launch_proc.popen.poll() is None, 'the launch stopped'
+    assert 'process has died' not in launch_proc.output
+
+
+def emulated_commands(tmp_path: Path, *args: str) -> dict[str, list[str]]:
+    """The processes of emulated.launch.yaml as `worm launch -p` plans them, by executable."""
+    out = subprocess.run([WORM, 'launch', '-p', 'worm_bringup', 'emulated.launch.yaml',
+                          f'port:={tmp_path / "ttyV0"}', *args], capture_output=True, text=True,
+                         timeout=30, check=True).stdout
+    plan = {}
+    for line in out.splitlines():
+        label, _, command = line.partition(': ')
+        plan[label.rsplit('-', 1)[0]] = shlex.split(command)
+    return plan
+
+
+# --- 1. the bus node killed and restarted ------------------------------------------------------
+
+def test_killed_bus_node_makes_the_controller_stale_and_a_restart_recovers(
+        procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:
+    plan = emulated_commands(tmp_path)
+    assert set(plan) == {'virtual_bus', 'bus', 'twin', 'planner', 'controller'}
+    procs.start('virtual_bus', plan['virtual_bus']).wait_for(re.escape(str(tmp_path / 'ttyV0')))
+    bus = procs.start('bus', plan['bus'])
+    others = [procs.start(name, plan[name]) for name in ('twin', 'planner', 'controller')]
+    probe = probe_factory('joint_states', 'twin/joint_states', 'controller/state',
+                          'gait/status', '/diagnostics')
+    probe.wait('controller/state', lambda r: not r['stale'], timeout=30)
+    probe.gait(step_length=0.02, phase_time=1.0, cycles=0)
+    probe.wait('gait/status', lambda r: r['state'] == RUNNING and r['phase'] == 'A->B')
+
+    bus.popen.kill()                        # SIGKILL mid-gait: no shutdown hook runs
+    killed = time.monotonic()
+    assert bus.wait(timeout=10) == -signal.SIGKILL
+    stale = probe.wait('controller/state', lambda r: r['stale'] and r['t'] > killed)
+    print(f'\nbus killed -> controller/state stale: {stale["t"] - killed:.3f} s '
+          '(stale_timeout 0.5 s)')
+    assert stale['t'] - killed < 1.5
+    warn = probe.wait('/diagnostics', diag('controller: joint control',
+                                           lambda r: r['level'] == 1 and r['t'] > stale['t']))
+    assert 'holding the last command' in warn['message'], warn['message']
+    # The twin keeps running on the held command: a second of its joint states, and the gait.
+    probe.wait('twin/joint_states', lambda r: r['t'] > stale['t'] + 1.0, after=stale['line'])
+    twin_states = list(probe.records('twin/joint_states', stale['line']))
+    assert len(twin_states) > 50, len(twin_states)
+    assert not list(probe.records('joint_states', stale['line'] + 1))
+    assert all(p.popen.poll() is None for p in others)
+
+    restarted = time.monotonic()
+    again = procs.start('bus (restarted)', plan['bus'])
+    first = probe.wait('joint_states', lambda r: r['t'] > restarted and r['name'] == NAMES,
+                       timeout=20)
+    fresh = probe.wait('controller/state', lambda r: not r['stale'] and r['t'] > first['t'])
+    print(f'bus restarted -> joint_states: {first["t"] - restarted:.3f} s, controller fresh: '
+          f'{fresh["t"] - restarted:.3f} s')
+    probe.wait('/diagnostics', diag('controller: joint control',
+                                    lambda r: r['level'] == 0 and r['t'] > fresh['t']))
+    again.wait_for(r'bus: connected to .*ttyV0')
+    probe.wait('gait/status', lambda r: r['state'] == RUNNING and r['t'] > fresh['t'])
+    assert all(p.popen.poll() is None for p in [again, *others])
+
+
+# --- 2. the adapter unplugged and replugged ---------------------------------------------------
+
+def test_unplugged_adapter_is_reported_and_replug_resumes_joint_states_within_one_second(
+        procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:
+    system = launch(procs, tmp_path, 'emulated.launch.yaml', f'port:={tmp_path}/ttyV0')
+    vbus = pid_of(system, 'virtual_bus')
+    probe = probe_factory('joint_states', 'twin/joint_states', 'controller/state',
+                          '/diagnostics')
+    probe.wait('controller/state', lambda r: not r['stale'], timeout=30)
+
+    os.kill(vbus, signal.SIGUSR1)
+    unplugged = time.monotonic()
+    system.wait_for(r'\[bus-\d+\].*ERROR.*bus: port lost .*; reconnecting')
+    lost = probe.wait('/diagnostics', diag('bus', lambda r: r['level'] == 2
+                                           and r['t'] > unplugged))
+    print(f'\nunplug -> bus diagnostics ERROR: {lost["t"] - unplugged:.3f} s ({lost["message"]})')
+    # The adapter stays out until the controller sees its measurements go stale.
+    stale = probe.wait('controller/state', lambda r: r['stale'] and r['t'] > unplugged)
+    assert_alive(system)
+    probe.flowing(('twin/joint_states',), stale['line'])
+
+    os.kill(vbus, signal.SIGUSR2)
+    replugged = time.monotonic()
+    first = probe.wait('joint_states', lambda r: r['t'] > replugged and r['name'] == NAMES,
+                       after=stale['line'])
+    recovery = first['t'] - replugged
+    print(f'replug -> first complete joint_states: {recovery:.3f} s')
+    assert recovery < 1.0
+    ok = probe.wait('/diagnostics', diag('bus', lambda r: r['level'] == 0), after=first['line'])
+    assert ok['values']['reconnects'] == '1'
+    probe.wait('controller/state', lambda r: not r['stale'], after=first['line'])
+    assert_alive(system)
+
+
+# --- 3. an obstacle ahead ---------------------------------------------------------------------
+
+BOX_FACE = 0.22     # m ahead of the head tip (odom x = 0 at the start)
+STOP_DISTANCE = 0.18
+
+
+def test_obstacle_ahead_halts_the_gait_before_the_head_reaches_it(
+        procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:
+    scene = tmp_path / 'scene.yaml'
+    scene.write_text('obstacles:\n  - {name: box, size: [0.04, 0.4, 0.2], '
+                     f'position: [{BOX_FACE + 0.02}, 0.0, 0.1]}}\n')
+    system = launch(procs, tmp_path, 'sim.launch.yaml', f'scene:={scene}')
+    probe = probe_factory('gait/status', 'odom', 'range')
+    first = probe.wait('range', lambda r: math.isfinite(r['range']), timeout=30)
+    assert first['range'] == pytest.approx(BOX_FACE, abs=0.01)
+    probe.gait(step_length=0.02, phase_time=1.0, cycles=20, stop_distance=STOP_DISTANCE)
+    running = probe.wait('gait/status', lambda r: r['state'] == RUNNING)
+    halted = probe.wait('gait/status', lambda r: r['state'] != RUNNING, after=running['line'],
+                        timeout=40)
+    assert halted['state'] == HALTED, halted
+    m = re.fullmatch(rf'obstacle at (\d\.\d\d) m < stop distance {STOP_DISTANCE:.2f} m',
+                     halted['reason'])
+    assert m, halted['reason']
+    assert 1 <= halted['cycle'] < 20
+    # Held there: the head stays put for a second after the halt.
+    settled = probe.wait('odom', lambda r: r['t'] > halted['t'] + 0.5, after=halted['line'])
+    later = probe.wait('odom', lambda r: r['t'] > settled['t'] + 1.0, after=settled['line'])
+    assert later['x'] == pytest.approx(settled['x'], abs=0.002)
+    head = max(r['x'] for r in probe.records('odom'))
+    print(f'\nhalted after {halted["cycle"]} cycles, {halted["reason"]}; head at most '
+          f'{head * 100:.1f} cm, box face at {BOX_FACE * 100:.1f} cm')
+    assert head < BOX_FACE - 0.5 * STOP_DISTANCE
+    # The reading that halted it is the box: range + head position = the box face.
+    assert float(m.group(1)) + settled['x'] == pytest.approx(BOX_FACE, abs=0.02)
+    assert probe.wait('gait/status', after=later['line'])['state'] == HALTED
+    assert_alive(system)
+
+
+# --- 4. bad input on the real topics ----------------------------------------------------------
+
+BAD_GAIT = [
+    ({'step_length': math.nan, 'phase_time': 1.0, 'cycles': 1}, r'nan'),
+    ({'step_length': 0.02, 'phase_time': -1.0, 'cycles': 1}, r'-1\.0'),
+    ({'action': 9, 'step_length': 0.02, 'phase_time': 1.0}, r'unknown action 9'),
+]
+BAD_COMMANDS = [
+    (NAMES, [0.0, math.nan, 0.0, 0.0, 0.0], r'joint_2: position nan is not a finite number'),
+    ([*NAMES[:4], 'joint_9'], [0.0] * 5, r"unknown joint 'joint_9'"),
+    (NAMES, [0.0] * 4, r'5 joint names but 4 positions'),
+]
+FLOWING = ('joint_states', 'twin/joint_states', 'controller/state', 'gait/status')
+
+
+def test_bad_input_is_refused_and_logged_and_the_system_still_walks(
+        procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:
+    system = launch(procs, tmp_path, 'emulated.launch.yaml', f'port:={tmp_path}/ttyV0')
+    probe = probe_factory('joint_states', 'twin/joint_states', 'controller/state',
+                          'gait/status', '/diagnostics')
+    probe.wait('controller/state', lambda r: not r['stale'], timeout=30)
+    for fields, words in BAD_GAIT:
+        start = probe.mark()
+        probe.gait(**{'action': START, **fields})
+        refused = probe.wait('gait/status', lambda r, w=words: re.search(w, r['reason']),
+                             after=start)
+        assert refused['state'] == IDLE
+        system.wait_for(rf'\[planner-\d+\].*WARN.*gait/command: .* refused: .*{words}')
+    for names, position, words in BAD_COMMANDS:
+        probe.joints('joint_commands', position, names, subscribers=2)
+        system.wait_for(rf'\[bus-\d+\].*WARN.*refused a joint_commands message: .*{words}')
+    system.wait_for(r'\[twin-\d+\].*WARN.*refused: joint_commands position')
+    twin = probe.wait('/diagnostics', diag('twin: simulation',
+                                           lambda r: int(r['values']['refused_messages']) > 0))
+    assert twin['level'] == 1, twin
+    probe.joints('joint_setpoints', [0.0, 0.0, math.nan, 0.0, 0.0])
+    system.wait_for(r'\[controller-\d+\].*WARN.*refused a joint_setpoints message: .*nan')
+    refused = probe.wait('/diagnostics', diag('controller: joint control', lambda r: int(
+        r['values']['refused setpoints']) > 0))
+    after_bad = refused['line']
+    probe.flowing(FLOWING, after_bad)
+    assert_alive(system)
+
+    probe.gait(step_length=0.02, phase_time=1.0, cycles=1)
+    running = probe.wait('gait/status', lambda r: r['state'] == RUNNING and not r['reason'],
+                         after=after_bad)
+    done = probe.wait('gait/status', lambda r: r['state'] == IDLE and r['cycle'] == 1,
+                      after=running['line'], timeout=20)
+    moved = max(abs(q) for r in probe.records('joint_states', running['line'])
+                if r['t'] < done['t'] for q in r['position'])
+    print(f'\nafter the bad input, one cycle ran: largest measured joint angle '
+          f'{math.degrees(moved):.1f} deg')
+    assert moved > math.radians(20)
+    probe.flowing(FLOWING, done['line'])
+    assert_alive(system)

@@ -14,6 +14,8 @@
     solver_iterations: 200      # 1..1000
     gui: false                  # true opens the PyBullet GUI (needs a display)
     servo_time_constant: 0.02   # servo position response [s]
+    servo_delay: 0.0            # command-to-setpoint latency [s], 0..1 (worm bag calibrate)
+    servo_max_speed: 0.0        # servo speed limit [rad/s]; 0: the rated speed (robot.py)
     shadow_time_constant: 0.005 # runtime; shadow: joints follow the measurement [s]
     divergence_threshold: 0.05  # runtime; twin: WARN above this window RMS error [rad]
     divergence_window: 2.0      # runtime; twin: window of the divergence statistics [s]

@@ -61,6 +61,10 @@ class TwinConfig:
     gui: bool = False
     sensor: RangeSensorConfig = field(default_factory=RangeSensorConfig)
     servo_time_constant: float = 0.02
+    #: Latency [s] from a position command's stamp to the servo setpoint (0: at once).
+    servo_delay: float = 0.0
+    #: Servo speed limit [rad/s]; 0 for the rated ``robot.servo.max_speed``.
+    servo_max_speed: float = 0.0
     #: Shadow mode: time constant [s] with which the sim joints follow the measured ones.
     shadow_time_constant: float = 0.005
     #: WARN when the RMS joint error over the window exceeds this [rad].
@@ -83,6 +87,8 @@ class TwinConfig:
         if not isinstance(self.sensor, RangeSensorConfig):
             raise SimConfigError(f'sensor must be a RangeSensorConfig, got {self.sensor!r}')
         _ = (self.physics, self.servo)  # their own __post_init__ validates
+        if not (isinstance(self.servo_delay, (int, float)) and 0 <= self.servo_delay <= 1.0):
+            raise SimConfigError(f'servo_delay {self.servo_delay!r} must be in 0..1 s')
         for name in ('shadow_time_constant', 'divergence_threshold', 'divergence_window'):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -97,7 +103,7 @@ class TwinConfig:
     @property
     def servo(self) -> ServoConfig:
         """The servo model's settings."""
-        return ServoConfig(time_constant=self.servo_time_constant)
+        return ServoConfig(time_constant=self.servo_time_constant, max_speed=self.servo_max_speed)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> TwinConfig:

@@ -40,12 +40,17 @@ class ServoConfig:
     time_constant: float = 0.02
     #: Viscous joint damping [N·m·s/rad] (PyBullet ``jointDamping``), 0 for none.
     damping: float = 0.0
+    #: Speed limit [rad/s] of the position response; 0 for the rated ``robot.servo.max_speed``.
+    max_speed: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.time_constant) and self.time_constant > 0):
             raise SimConfigError(f'servo time_constant {self.time_constant} must be > 0 s')
         if not (math.isfinite(self.damping) and self.damping >= 0):
             raise SimConfigError(f'servo damping {self.damping} must be >= 0')
+        if not (math.isfinite(self.max_speed) and self.max_speed >= 0):
+            raise SimConfigError(f'servo max_speed {self.max_speed} must be >= 0 rad/s '
+                                 '(0: the rated speed)')
 
 
 class ServoDriver:
@@ -53,13 +58,16 @@ class ServoDriver:
 
     def __init__(self, client: BulletClient, body: int, joints: Sequence[int], dt: float,
                  max_speed: float, max_torque: float, config: ServoConfig) -> None:
-        """Drive ``joints`` of ``body``; ``dt`` is the physics step [s]."""
+        """Drive ``joints`` of ``body``; ``dt`` is the physics step [s].
+
+        ``max_speed`` is the rated speed, used unless ``config.max_speed`` sets another.
+        """
         self._client = client
         self._body = body
         self._joints = list(joints)
         self._n = len(self._joints)
         self._dt = dt
-        self._max_speed = max_speed
+        self._max_speed = config.max_speed or max_speed
         self._max_torque = max_torque
         self._config = config
         self._mode = ControlMode.SERVO

@@ -9,12 +9,17 @@ The twin node's pure core: an explicit step API for the modes ``sim``, ``shadow`
 - ``twin``: runs the same commands as the hardware; :meth:`TwinCore.measure` compares the
   measured joint positions with the twin's and updates the divergence report.
 
+With ``servo_delay`` L > 0, position commands are kept with their stamps and the servo setpoint
+at time t is the command stream at t − L, linear between consecutive commands (as the LX-16A
+ramps over a move time) and held after the latest one; L = 0 applies a command at once.
+
 Odometry is the pose of ``base_link`` in ``odom`` (the world frame, in which the robot starts at
 the origin) and its twist expressed in ``base_link``, as nav_msgs/Odometry specifies.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from types import TracebackType
@@ -95,6 +100,8 @@ class TwinCore:
         self._next_range = 0.0
         self._follow: tuple[float, np.ndarray, np.ndarray] | None = None
         self._report: DivergenceReport | None = None
+        self._pending: deque[tuple[float, np.ndarray]] = deque()
+        self._setpoint: np.ndarray | None = None
 
     @property
     def mode(self) -> TwinMode:
@@ -113,14 +120,28 @@ class TwinCore:
         self._reset_state()
 
     def command(self, positions: Sequence[float] | None = None,
-                efforts: Sequence[float] | None = None) -> None:
-        """Modes sim and twin: position targets [rad] (servo) or joint torques [N·m] (torque)."""
+                efforts: Sequence[float] | None = None, stamp: float | None = None) -> None:
+        """
+        Modes sim and twin: position targets [rad] (servo) or joint torques [N·m] (torque).
+
+        ``stamp`` [s, sim time] is when the position command was issued (default: now); it
+        matters only with ``servo_delay`` > 0. Stamps before the previous one count as it.
+        """
         if self.mode is TwinMode.SHADOW:
             raise ModeError('mode shadow takes measured joint states (follow), not commands')
         if self.config.control is ControlKind.SERVO:
             if positions is None:
                 raise CommandError('control servo needs positions')
-            self.world.servo.command_positions(_vector(positions, self._n, 'positions'))
+            q = _vector(positions, self._n, 'positions')
+            if self.config.servo_delay == 0:
+                self.world.servo.command_positions(q)
+                return
+            when = self.time if stamp is None else float(stamp)
+            if not math.isfinite(when):
+                raise CommandError(f'command stamp {stamp} must be finite')
+            if self._pending:
+                when = max(when, self._pending[-1][0])
+            self._pending.append((when, q))
         else:
             if efforts is None:
                 raise CommandError('control torque needs efforts')
@@ -155,11 +176,31 @@ class TwinCore:
         for _ in range(steps):
             if self._follow is not None:
                 self._drive_to_measured()
+            if self._pending:
+                self._apply_delayed()
             self.world.step()
             if self.time + 1e-9 >= self._next_range:
                 reading = self.sensor.read()
                 self._next_range += 1.0 / self.config.sensor.rate
         return self._output(reading)
+
+    def _apply_delayed(self) -> None:
+        """Set the servo to the command stream at ``time − servo_delay`` (see the module)."""
+        u = self.time - self.config.servo_delay
+        pending = self._pending
+        while len(pending) > 1 and pending[1][0] <= u:
+            pending.popleft()
+        s0, q0 = pending[0]
+        if u < s0:
+            return  # nothing has reached the servo yet
+        if len(pending) == 1:
+            target = q0
+        else:
+            s1, q1 = pending[1]
+            target = q0 + (q1 - q0) * ((u - s0) / (s1 - s0)) if s1 > s0 else q1
+        if self._setpoint is None or not np.array_equal(target, self._setpoint):
+            self.world.servo.command_positions(target)
+            self._setpoint = target
 
     def _drive_to_measured(self) -> None:
         assert self._follow is not None

@@ -84,6 +84,10 @@ _CORE = [
     ParamSpec('solver_iterations', _T.solver_iterations, 'PyBullet solver iterations, 1..1000'),
     ParamSpec('gui', _T.gui, 'open the PyBullet GUI (needs a display); false: headless DIRECT'),
     ParamSpec('servo_time_constant', _T.servo_time_constant, 'servo response time constant [s]'),
+    ParamSpec('servo_delay', _T.servo_delay, 'latency from a position command to the servo '
+              'setpoint [s], 0..1 (worm bag calibrate fits it)'),
+    ParamSpec('servo_max_speed', _T.servo_max_speed, 'servo speed limit [rad/s]; 0 for the '
+              'rated speed of the robot parameters'),
     ParamSpec('shadow_time_constant', _T.shadow_time_constant,
               'shadow: time constant with which the joints follow the measurement [s]',
               runtime=True),

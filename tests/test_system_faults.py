@@ -312,3 +312,59 @@ def test_bad_input_is_refused_and_logged_and_the_system_still_walks(
     assert moved > math.radians(20)
     probe.flowing(FLOWING, done['line'])
     assert_alive(system)
+    # Nothing refused reached an output: every measurement, setpoint and command is finite.
+    for topic, key in (('joint_states', 'position'), ('twin/joint_states', 'position'),
+                       ('controller/state', 'desired'), ('controller/state', 'output')):
+        assert all(math.isfinite(v) for r in probe.records(topic) for v in r[key]), topic
+
+
+# --- product bugs found here (xfail until fixed) ----------------------------------------------
+
+@pytest.mark.xfail(strict=True, reason=(
+    'worm_driver BusDriver.command accepts a joint_commands message with no names and no '
+    'positions: it counts as a command (watchdog fed, state active) and resends LOAD and every '
+    'last target, so after a watchdog unload an empty JointState re-energises all servos'))
+def test_empty_joint_commands_are_refused_and_do_not_feed_the_watchdog(
+        procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:
+    plan = emulated_commands(tmp_path)
+    procs.start('virtual_bus', plan['virtual_bus']).wait_for(re.escape(str(tmp_path / 'ttyV0')))
+    bus = procs.start('bus', [*plan['bus'], '-p', 'watchdog_timeout:=0.3',
+                              '-p', 'on_timeout:=unload'])
+    probe = probe_factory('joint_states', '/diagnostics')
+    probe.wait('joint_states', timeout=30)
+    probe.joints('joint_commands', [0.1] * 5)
+    tripped = probe.wait('/diagnostics', diag('bus', lambda r: r['values']['state'] ==
+                                              'watchdog'))
+    probe.wait('/diagnostics', diag('bus: servo 1 (joint_1)',
+                                    lambda r: r['values']['loaded'] == 'False'),
+               after=tripped['line'])
+    # What `worm topic pub /worm/joint_commands sensor_msgs/msg/JointState` sends by default.
+    start = probe.mark()
+    procs.worm('empty', 'topic', 'pub', '-r', '10', '/worm/joint_commands',
+               'sensor_msgs/msg/JointState', '{}')
+    bus.wait_for(r'WARN.*refused a joint_commands message: ', timeout=10)
+    refused = time.monotonic()
+    probe.wait('/diagnostics', diag('bus', lambda r: r['t'] > refused + 1.0), after=start)
+    fed = [r for r in probe.records('/diagnostics', start)
+           if (r['name'] == 'bus' and r['values']['state'] != 'watchdog')
+           or (r['name'].startswith('bus: servo') and r['values']['loaded'] == 'True')]
+    assert not fed, fed[0]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "worm_gait planner.py update_range formats the halt reason with 2 decimals: a reading "
+    "just below the stop distance (always the first one, as the head closes in) reads "
+    "'obstacle at 0.18 m < stop distance 0.18 m'"))
+def test_halt_reason_prints_a_distance_below_the_stop_distance() -> None:
+    from worm_gait.planner import GaitPlanner
+    from worm_gait.planner_types import Action, GaitRequest
+    planner = GaitPlanner()
+    assert planner.command(GaitRequest(Action.START, 0.02, 1.0, 0, 1, STOP_DISTANCE)).accepted
+    planner.step(0.1)
+    planner.update_range(STOP_DISTANCE - 0.0004)    # as in the obstacle test above
+    for _ in range(60):                              # to the end of the phase
+        planner.step(0.02)
+    assert planner.status().state == HALTED
+    m = re.fullmatch(r'obstacle at ([\d.]+) m < stop distance ([\d.]+) m',
+                     planner.status().reason)
+    assert m and float(m.group(1)) < float(m.group(2)), planner.status().reason

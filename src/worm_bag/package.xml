@@ -8,11 +8,13 @@
   <license>Apache-2.0</license>
 
   <exec_depend>worm_common</exec_depend>
+  <exec_depend>worm_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 
+  <test_depend>worm_gait</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 

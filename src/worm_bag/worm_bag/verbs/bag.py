@@ -36,10 +36,7 @@ def register(subparsers: Any) -> None:
     sub = parser.add_subparsers(dest='bag_command', metavar='COMMAND', required=True)
     _add_record(sub)
     _add_compare(sub)
-    calib = sub.add_parser('calibrate', help='fit twin parameters to a bag (not available yet)')
-    calib.add_argument('bag')
-    calib.add_argument('--out', default='params.yaml')
-    calib.set_defaults(func=_calibrate)
+    _add_calibrate(sub)
 
 
 def _add_record(sub: Any) -> None:
@@ -136,7 +133,54 @@ def _record(args: argparse.Namespace) -> int:
     return record_with(factory(args), args)
 
 
+def _add_calibrate(sub: Any) -> None:
+    p = sub.add_parser('calibrate', help='fit the twin (servo response, friction) to a run')
+    p.add_argument('bag', help='bag directory with joint commands and joint states')
+    p.add_argument('--out', default='params.yaml', help='twin params YAML to write')
+    p.add_argument('--commands', default='/worm/joint_commands')
+    p.add_argument('--states', default='/worm/joint_states')
+    p.add_argument('--odom', default='/worm/odom',
+                   help="the robot's own odometry (fits friction when present); '' for none")
+    p.add_argument('--start', type=float,
+                   help='window start [s after the first command] (default: 0.2 s before the '
+                        'commands first move)')
+    p.add_argument('--duration', type=float, default=4.0, help='window length [s]')
+    p.add_argument('--rate', type=float, default=250.0, help='physics rate of the fit [Hz]')
+    p.add_argument('--iterations', type=int, default=100, help='solver iterations of the fit')
+    p.add_argument('--twin-rate', type=float,
+                   help="the twin's physics rate [Hz] for the friction stage and the twin rows "
+                        "(default: the twin node's)")
+    p.add_argument('--twin-iterations', type=int, help="the twin's solver iterations")
+    p.add_argument('--surface', default='wood',
+                   help='ground mu to start from: a Table 6.2 preset or a number')
+    p.add_argument('--no-friction', action='store_true', help='never fit friction')
+    p.add_argument('--max-evaluations', type=int, default=80,
+                   help='replays the least-squares stage may use')
+    p.set_defaults(func=_calibrate)
+
+
 def _calibrate(args: argparse.Namespace) -> int:
-    print('worm bag calibrate is not available yet: it needs the simulator package; '
-          'see docs/bags.md', file=sys.stderr)
-    return 2
+    from worm_bag.calibrate import calibrate, FitOptions
+    from worm_bag.calibrate_data import load_calibration_data, WindowOptions
+    from worm_bag.calibrate_report import to_markdown, write_params
+    from worm_bag.calibrate_sim import ReplaySettings
+    from worm_sim.config import TwinConfig
+
+    window = WindowOptions(args.commands, args.states, args.odom, args.start, args.duration)
+    try:
+        surface: str | float = float(args.surface)
+    except ValueError:
+        surface = args.surface
+    twin = TwinConfig()
+    options = FitOptions(replay=ReplaySettings(args.rate, args.iterations),
+                         twin=ReplaySettings(args.twin_rate or twin.physics_rate,
+                                             args.twin_iterations or twin.solver_iterations),
+                         surface=surface, fit_friction=not args.no_friction,
+                         max_evaluations=args.max_evaluations)
+    result = calibrate(load_calibration_data(args.bag, window), options)
+    print(to_markdown(result), end='')
+    if not result.success:
+        print(f'worm bag calibrate: {args.out} not written: {result.reason}', file=sys.stderr)
+        return 1
+    print(f'wrote {write_params(result, args.out)}', file=sys.stderr)
+    return 0

@@ -176,7 +176,7 @@ def test_obstacle_halts_at_the_end_of_the_phase_with_the_reason(procs, probe) ->
     probe.wait('gait/status', lambda r: r['state'] == S.HALTED,
                every=lambda: probe.send(range=0.05))
     halted = probe.status(S.HALTED)
-    assert halted['reason'] == 'obstacle at 0.05 m < stop distance 0.10 m'
+    assert halted['reason'] == 'obstacle at 0.05 m < stop distance 0.1 m'
     assert halted['phase_progress'] == 1.0
     hold = probe.wait('joint_setpoints', lambda r: True)
     later = probe.wait('joint_setpoints', lambda r: r['stamp'] > hold['stamp'])

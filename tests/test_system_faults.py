@@ -318,12 +318,8 @@ def test_bad_input_is_refused_and_logged_and_the_system_still_walks(
         assert all(math.isfinite(v) for r in probe.records(topic) for v in r[key]), topic
 
 
-# --- product bugs found here (xfail until fixed) ----------------------------------------------
+# --- regressions of product bugs these system tests found ---------------------------------------
 
-@pytest.mark.xfail(strict=True, reason=(
-    'worm_driver BusDriver.command accepts a joint_commands message with no names and no '
-    'positions: it counts as a command (watchdog fed, state active) and resends LOAD and every '
-    'last target, so after a watchdog unload an empty JointState re-energises all servos'))
 def test_empty_joint_commands_are_refused_and_do_not_feed_the_watchdog(
         procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:
     plan = emulated_commands(tmp_path)
@@ -351,10 +347,6 @@ def test_empty_joint_commands_are_refused_and_do_not_feed_the_watchdog(
     assert not fed, fed[0]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "worm_gait planner.py update_range formats the halt reason with 2 decimals: a reading "
-    "just below the stop distance (always the first one, as the head closes in) reads "
-    "'obstacle at 0.18 m < stop distance 0.18 m'"))
 def test_halt_reason_prints_a_distance_below_the_stop_distance() -> None:
     from worm_gait.planner import GaitPlanner
     from worm_gait.planner_types import Action, GaitRequest

@@ -14,6 +14,7 @@ parameter updates are refused with the reason; the node keeps its previous state
 from __future__ import annotations
 
 import math
+import signal
 from typing import Any
 
 import numpy as np
@@ -272,7 +273,14 @@ def main(args=None):
         ros.spin(node)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
+    except Exception:
+        if ros.ok():
+            raise
+        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
     finally:
+        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
+        # cut the shutdown (servos made safe, bag closed) short.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()

@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import replace
 import logging
+import signal
 import threading
 import time
 import traceback
@@ -147,14 +148,21 @@ class BusNode(ros.Node):
                 period = 1.0 / self._driver.config.read_rate
                 next_read = max(next_read + period, now + 0.2 * period)
                 update = self._driver.update()
-                self._publish_update(update)
-                urgent = any(level is not Level.OK for level, _ in update.events)
-                if now >= next_states:
-                    next_states = now + 1.0 / self._driver.config.telemetry_rate
-                    self._publish_servo_states()
-                if urgent or now >= next_diag:
-                    next_diag = now + _DIAGNOSTICS_PERIOD
-                    self._publish_diagnostics()
+                try:
+                    self._publish_update(update)
+                    urgent = any(level is not Level.OK for level, _ in update.events)
+                    if now >= next_states:
+                        next_states = now + 1.0 / self._driver.config.telemetry_rate
+                        self._publish_servo_states()
+                    if urgent or now >= next_diag:
+                        next_diag = now + _DIAGNOSTICS_PERIOD
+                        self._publish_diagnostics()
+                except Exception:
+                    # rclpy's signal handler shuts the context down before destroy_node runs:
+                    # publishing fails from then on, and the worker goes on to on_shutdown.
+                    if self.context.ok():
+                        raise
+                    break
             with self._cv:
                 if not self._stopping and not self._commands and self._pending_config is None:
                     self._cv.wait(max(0.0, next_read - time.monotonic()))
@@ -242,7 +250,14 @@ def main(args=None):
         ros.spin(node)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
+    except Exception:
+        if ros.ok():
+            raise
+        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
     finally:
+        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
+        # cut the shutdown (servos made safe, bag closed) short.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()

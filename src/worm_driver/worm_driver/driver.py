@@ -74,6 +74,8 @@ class BusDriver:
 
     def command(self, names: Sequence[str], positions: Sequence[float]) -> None:
         """Validate, map and send position targets [rad]; raises only CommandError/MappingError."""
+        if not names:  # would feed the watchdog and re-load unloaded servos without moving them
+            raise CommandError('a joint command names no joint')
         if len(names) != len(positions):
             raise CommandError(f'{len(names)} joint names but {len(positions)} positions')
         if len(set(names)) != len(names):

@@ -125,7 +125,7 @@ def test_obstacle_halts_at_the_end_of_the_current_phase() -> None:
     assert planner.status().state is PlannerState.RUNNING
     run_until(planner, PlannerState.HALTED)
     status = planner.status()
-    assert status.reason == 'obstacle at 0.08 m < stop distance 0.10 m'
+    assert status.reason == 'obstacle at 0.08 m < stop distance 0.1 m'
     assert (status.phase, status.phase_progress) == ('home->A', 1.0)
     held = planner.step(1.0)
     np.testing.assert_allclose(held.positions, pose_a(status.hump_angle), atol=1e-12)
@@ -159,7 +159,7 @@ def test_start_is_refused_while_an_obstacle_is_within_the_stop_distance() -> Non
     planner.update_range(0.05)
     result = planner.command(GaitRequest(Action.START, ETA, PHASE, stop_distance=0.10))
     assert not result.accepted
-    assert result.reason == 'obstacle at 0.05 m < stop distance 0.10 m'
+    assert result.reason == 'obstacle at 0.05 m < stop distance 0.1 m'
 
 
 @pytest.mark.parametrize(('request_', 'match'), [

@@ -112,8 +112,8 @@ class GaitPlanner:
         if gait is None or self._state not in (S.RUNNING, S.PAUSED) or self._halt:
             return
         if gait.stop_distance > 0 and distance_m < gait.stop_distance:
-            self._halt = (f'obstacle at {distance_m:.2f} m < stop distance '
-                          f'{gait.stop_distance:.2f} m')
+            self._halt = (f'obstacle at {distance_m:.4g} m < stop distance '
+                          f'{gait.stop_distance:.4g} m')
 
     def _refuse(self, reason: str) -> CommandResult:
         self._reason = reason
@@ -133,8 +133,8 @@ class GaitPlanner:
         if not plan.success or plan.trajectory is None:
             return plan.reason
         if 0 < req.stop_distance and self._range < req.stop_distance:
-            return (f'obstacle at {self._range:.2f} m < stop distance '
-                    f'{req.stop_distance:.2f} m')
+            return (f'obstacle at {self._range:.4g} m < stop distance '
+                    f'{req.stop_distance:.4g} m')
         return _Gait(plan, plan.trajectory, int(req.cycles), req.stop_distance)
 
     def _start(self, req: GaitRequest) -> CommandResult:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 import math
+import signal
 from typing import Any
 
 from worm_common import messages, ros
@@ -266,7 +267,14 @@ def main(args=None):
         ros.spin(node)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
+    except Exception:
+        if ros.ok():
+            raise
+        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
     finally:
+        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
+        # cut the shutdown (servos made safe, bag closed) short.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()

@@ -16,6 +16,7 @@ one publish period per tick as fast as possible (``real_time: false``, publishin
 
 from __future__ import annotations
 
+import signal
 import time
 from typing import Any
 
@@ -253,7 +254,14 @@ def main(args=None):
         pass
     except SimError:
         code = 1        # already logged by the node with the reason
+    except Exception:
+        if ros.ok():
+            raise
+        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
     finally:
+        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
+        # cut the shutdown (servos made safe, bag closed) short.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()

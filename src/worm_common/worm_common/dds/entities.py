@@ -29,6 +29,7 @@ class Publisher:
         self.topic_name = topic
         self.qos_profile = qos
         dds_topic = context.topic(topic, msg_type)
+        self._context = context
         self._writer = DataWriter(context.participant, dds_topic,
                                   qos=to_cyclone(qos, type_hash(ros_type_name(msg_type)),
                                                  writer=True))
@@ -41,6 +42,8 @@ class Publisher:
 
     def publish(self, msg: Any) -> None:
         """Publish a message of this publisher's type, or its serialized CDR bytes."""
+        if not self._context.ok():  # as rcl: publishing needs a live context
+            raise RuntimeError("Failed to publish: publisher's context is invalid")
         if isinstance(msg, (bytes, bytearray, memoryview)):
             data = bytes(msg)
             ret = ddspy_write(self._writer._ref, data.ljust((len(data) + 3) & ~3, b'\0'))

@@ -147,12 +147,12 @@ def _emulate(args: argparse.Namespace) -> int:
     with VirtualBus(args.link, args.ids, echo=args.echo, wire_timing=args.wire_timing,
                     faults=faults, reply_latency=args.latency, baud=args.baud) as vbus:
         install_signal_handlers(vbus)
-        signal.signal(signal.SIGTERM, lambda *_: stop.set())
+        # SIGINT and SIGTERM only set the stop: a second Ctrl-C (terminal and launcher both
+        # send one) must not interrupt closing the pty.
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda *_: stop.set())
         print(vbus.link, flush=True)
-        try:
-            while not stop.wait(0.2):
-                pass
-        except KeyboardInterrupt:
+        while not stop.wait(0.2):
             pass
     return 0
 

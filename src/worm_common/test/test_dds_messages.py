@@ -115,3 +115,12 @@ def test_unknown_type_is_refused_by_name() -> None:
 def test_published_jazzy_type_hash_is_reproduced() -> None:
     assert type_hash('rmw_dds_common/msg/ParticipantEntitiesInfo') == (
         'RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e')
+
+
+def test_from_dict_builds_nested_message_sequences() -> None:
+    from worm_common.msgdict import from_dict, to_dict
+    cls = message_class('worm_msgs/msg/ControllerState')
+    msg = from_dict(cls, {'law': 'pd', 'components': [{'name': 'p', 'values': [0.5]}]})
+    assert type(msg.components[0]).__name__ == 'ControlComponent'
+    assert cls.deserialize(msg.serialize()) == msg
+    assert to_dict(msg)['components'] == [{'name': 'p', 'values': [0.5]}]

@@ -9,6 +9,7 @@ from __future__ import annotations
 import array
 import dataclasses
 import re
+import typing
 from typing import Any, Mapping
 
 from worm_common.errors import InterfaceError
@@ -59,8 +60,12 @@ def _element_class(msg: Any, name: str) -> Any:
         from worm_common import messages
         return messages.get(m.group(1))
     hint = type(msg).__annotations__.get(name)
-    sub = getattr(hint, 'subtype', None)
-    return sub if isinstance(sub, type) and dataclasses.is_dataclass(sub) else None
+    # cyclonedds annotates sequences as Annotated[Sequence[T], sequence[T]]
+    for part in (hint, *typing.get_args(hint)):
+        sub = getattr(part, 'subtype', None)
+        if isinstance(sub, type) and dataclasses.is_dataclass(sub):
+            return sub
+    return None
 
 
 def from_dict(cls: Any, data: Mapping[str, Any] | None) -> Any:

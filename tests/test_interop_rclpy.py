@@ -1,0 +1,129 @@
+"""
+Our DDS backend against real ROS 2 Jazzy (rclpy, rmw_cyclonedds_cpp, ros2 CLI, rosbag2).
+
+These run where rclpy imports (a sourced ROS 2 Jazzy with this workspace built); elsewhere they
+skip. The DDS-side processes get WORM_RUNTIME=dds and an LD_LIBRARY_PATH without ROS's own
+Cyclone DDS, so each side uses its own library, as on two machines.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from tests.support import ProcessGroup
+
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec('rclpy') is None,
+                                reason='needs a sourced ROS 2 Jazzy (rclpy not importable)')
+PEER = Path(__file__).parent / 'nodes' / 'interop_peer.py'
+SAMPLES = {
+    'sensor_msgs/msg/JointState': {'name': ['joint_1', 'joint_2'], 'position': [0.5, -0.25],
+                                   'velocity': [1.0, 2.0], 'effort': []},
+    'sensor_msgs/msg/Range': {'radiation_type': 0, 'field_of_view': 0.25, 'min_range': 0.02,
+                              'max_range': 4.0, 'range': 1.5},
+    'worm_msgs/msg/GaitCommand': {'action': 1, 'step_length': 0.02, 'phase_time': 1.0,
+                                  'cycles': 3, 'direction': -1, 'stop_distance': 0.1},
+    'worm_msgs/msg/GaitStatus': {'state': 1, 'cycle': 2, 'cycles_requested': 3,
+                                 'phase': 'A->B', 'phase_progress': 0.5, 'hump_angle': 0.5,
+                                 'step_length': 0.02, 'reason': 'ok'},
+    'worm_msgs/msg/ControllerState': {
+        'law': 'pid', 'mode': 'servo', 'name': ['joint_1'], 'desired': [0.1], 'measured': [0.05],
+        'error': [0.05], 'output': [0.12], 'components': [{'name': 'p', 'values': [0.035]}],
+        'stale': True},
+    'worm_msgs/msg/ControlComponent': {'name': 'i', 'values': [1.0, -1.0]},
+    'worm_msgs/msg/TwinDivergence': {'name': ['joint_1'], 'error': [0.01], 'rms': [0.02],
+                                     'max_abs': [0.03], 'rms_total': 0.02, 'max_total': 0.03,
+                                     'lag': 0.015, 'window': 2.0},
+    'worm_msgs/msg/ServoState': {'id': 3, 'joint': 'joint_3', 'position_units': -12,
+                                 'position': 0.5, 'temperature': 41, 'voltage': 7.5,
+                                 'loaded': True, 'mode': 0, 'responding': True, 'timeouts': 2,
+                                 'bad_replies': 1, 'fault': ''},
+    'worm_msgs/msg/ServoStates': {'servos': [{'id': 1, 'joint': 'joint_1', 'voltage': 7.25}]},
+}
+
+
+def _dds_env() -> dict[str, str]:
+    """Environment for a DDS-backend peer: no ROS libraries, no rclpy on the path."""
+    keep = [p for p in os.environ.get('LD_LIBRARY_PATH', '').split(':') if p and '/ros' not in p
+            and 'ros2' not in p]
+    return {'WORM_RUNTIME': 'dds', 'LD_LIBRARY_PATH': ':'.join(keep)}
+
+
+def _start(procs: ProcessGroup, name: str, runtime: str, *args: str):
+    extra = _dds_env() if runtime == 'dds' else {'WORM_RUNTIME': 'rclpy'}
+    proc = procs.start(name, [sys.executable, str(PEER), *args], **extra)
+    proc.wait_for(f'ready on {runtime}')
+    return proc
+
+
+def _close(a: dict, b: dict) -> bool:
+    if isinstance(a, dict):
+        return all(_close(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_close(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float):
+        return abs(a - b) <= 1e-6 * max(1.0, abs(a))
+    return a == b
+
+
+@pytest.mark.parametrize('type_name', sorted(SAMPLES))
+@pytest.mark.parametrize(('sender', 'receiver'), [('dds', 'rclpy'), ('rclpy', 'dds')])
+def test_messages_cross_between_rclpy_and_the_dds_backend(
+        procs: ProcessGroup, type_name: str, sender: str, receiver: str) -> None:
+    topic = '/interop/' + type_name.rsplit('/', 1)[1].lower()
+    sub = _start(procs, 'sub', receiver, 'sub', topic, type_name)
+    _start(procs, 'pub', sender, 'pub', topic, type_name, json.dumps(SAMPLES[type_name]))
+    got = json.loads(sub.wait_for(r'^got (.*)$').group(1))
+    assert _close(SAMPLES[type_name], got), got
+
+
+def test_best_effort_rclpy_writer_does_not_reach_a_reliable_dds_reader(
+        procs: ProcessGroup) -> None:
+    js = json.dumps(SAMPLES['sensor_msgs/msg/JointState'])
+    strict = _start(procs, 'reliable', 'dds', 'sub', '/qos', 'sensor_msgs/msg/JointState')
+    lenient = _start(procs, 'lenient', 'dds', 'sub', '/qos', 'sensor_msgs/msg/JointState',
+                     '--best-effort')
+    _start(procs, 'pub', 'rclpy', 'pub', '/qos', 'sensor_msgs/msg/JointState', js,
+           '--best-effort')
+    lenient.wait_for('^got ')
+    assert not [line for line in strict.lines if line.startswith('got ')]
+
+
+@pytest.mark.skipif(shutil.which('ros2') is None, reason='the ros2 command is not on PATH')
+def test_ros2_cli_sees_a_dds_backend_node_and_echoes_its_topic(procs: ProcessGroup) -> None:
+    _start(procs, 'pub', 'dds', 'pub', '/interop/echo', 'worm_msgs/msg/GaitStatus',
+           json.dumps(SAMPLES['worm_msgs/msg/GaitStatus']))
+    env = dict(procs.env, WORM_RUNTIME='rclpy')
+    echo = subprocess.run(['ros2', 'topic', 'echo', '--once', '/interop/echo'], env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert 'phase: A->B' in echo.stdout, echo.stderr
+    nodes = subprocess.run(['ros2', 'node', 'list', '--no-daemon'], env=env,
+                           capture_output=True, text=True, timeout=60)
+    assert '/interop_pub' in nodes.stdout.split(), nodes.stdout
+    info = subprocess.run(['ros2', 'topic', 'info', '-v', '/interop/echo', '--no-daemon'],
+                          env=env, capture_output=True, text=True, timeout=60)
+    assert 'Node name: interop_pub' in info.stdout, info.stdout
+
+
+def test_type_hashes_equal_the_ones_rosidl_generated() -> None:
+    from worm_common.dds.typesupport import type_hash
+    from worm_common.interfaces import WORM_MSGS
+    prefixes = os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
+    found = 0
+    for name in WORM_MSGS:
+        for prefix in prefixes:
+            path = Path(prefix) / 'share' / 'worm_msgs' / 'msg' / f'{name}.json'
+            if path.is_file():
+                expected = json.loads(path.read_text())['type_hashes'][0]['hash_string']
+                assert type_hash(f'worm_msgs/msg/{name}') == expected, name
+                found += 1
+                break
+    assert found == len(WORM_MSGS), 'build worm_msgs with colcon first'

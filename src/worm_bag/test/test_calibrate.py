@@ -18,7 +18,12 @@ from worm_bag.calibrate import calibrate, FitOptions
 from worm_bag.calibrate_data import load_calibration_data, WindowOptions
 from worm_bag.calibrate_report import params_yaml, to_markdown
 from worm_bag.calibrate_sim import ReplaySettings
-from worm_bag.errors import JointMismatchError, MissingTopicError, NotEnoughDataError
+from worm_bag.errors import (
+    BagReadError,
+    JointMismatchError,
+    MissingTopicError,
+    NotEnoughDataError,
+)
 from worm_bag.verbs import bag as bag_verb
 from worm_common.interfaces import typestore
 from worm_common.robot import default_robot, RAD_PER_UNIT
@@ -213,3 +218,8 @@ def test_joints_the_robot_does_not_have_are_refused(tmp_path):
     path = write_bag(tmp_path / 'names', [m for m in msgs if m[2] < 0.5])
     with pytest.raises(JointMismatchError, match=r"names joints \['a', 'b'"):
         load_calibration_data(path)
+
+
+def test_a_bag_that_does_not_exist_is_named(tmp_path):
+    with pytest.raises(BagReadError, match='bag .*nowhere does not exist'):
+        _cli(str(tmp_path / 'nowhere'), tmp_path / 'params.yaml')

@@ -162,4 +162,3 @@ def test_cli_record_without_a_runtime_says_so(capsys, monkeypatch):
     monkeypatch.setattr(bag_verb, 'find_source_factory', lambda: None)
     assert _cli(['bag', 'record', '/worm/joint_states']) == 2
     assert 'needs the ROS runtime' in capsys.readouterr().err
-    assert _cli(['bag', 'calibrate', 'x']) == 2

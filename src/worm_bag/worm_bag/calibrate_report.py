@@ -55,11 +55,11 @@ def write_params(result: CalibrationResult, path: str | Path) -> Path:
     return path
 
 
-def _value(name: str, value: float) -> str:
+def _value(name: str, value: float, digits: int = 4) -> str:
     unit, scale = UNITS[name]
     if name == 'servo_max_speed' and value == 0:
         return 'rated'
-    return f'{value * scale:.4g} {unit}' if unit != 'μ' else f'{value:.3f}'
+    return f'{value * scale:.{digits}g} {unit}' if unit != 'μ' else f'{value:.3f}'
 
 
 def _row(label: str, d: Divergence) -> str:
@@ -81,7 +81,7 @@ def to_markdown(result: CalibrationResult) -> str:
              '| parameter | start | fitted | ± (formal) | bounds | identified |',
              '|---|---|---|---|---|---|']
     for f in result.fits:
-        err = '—' if math.isnan(f.stderr) else _value(f.name, f.stderr)
+        err = '—' if math.isnan(f.stderr) else _value(f.name, f.stderr, 2)
         lo, hi = (_value(f.name, b) for b in f.bounds)
         ident = 'yes' if f.identified else 'no'
         lines.append(f'| {f.name} | {_value(f.name, f.start)} | {_value(f.name, f.value)} | '

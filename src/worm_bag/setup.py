@@ -17,6 +17,7 @@ setup(
     package_data={package_name: ['py.typed']},
     install_requires=['worm_common', 'worm_sim', 'numpy>=1.26,<3', 'matplotlib>=3.6,<4',
                       'scipy>=1.10', 'rosbags>=0.11,<0.12'],
+    extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

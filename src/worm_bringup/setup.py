@@ -27,6 +27,7 @@ setup(
     package_data={package_name: ['py.typed']},
     install_requires=['worm_common', 'worm_driver', 'worm_sim', 'worm_gait', 'worm_control',
                       'worm_bag'],
+    extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

@@ -46,6 +46,7 @@ setup(
         'numpy>=1.26,<3',
         'pyyaml>=6,<7',
     ],
+    extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

@@ -26,6 +26,7 @@ setup(
     ],
     package_data={package_name: ['py.typed']},
     install_requires=['worm_common', 'pyserial>=3.5,<4'],
+    extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

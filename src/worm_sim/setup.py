@@ -28,6 +28,7 @@ setup(
     package_data={package_name: ['py.typed']},
     install_requires=['worm_common', 'worm_gait', 'numpy>=1.26,<3', 'pybullet>=3.2.6,<3.3',
                       'pyyaml'],
+    extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 import queue
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -15,7 +16,15 @@ from typing import Sequence
 
 
 VENV_BIN = Path(sys.executable).parent
-WORM = str(VENV_BIN / 'worm')
+
+
+def executable(name: str) -> str:
+    """A console script: beside the interpreter (.venv), else on PATH (a colcon install)."""
+    beside = VENV_BIN / name
+    return str(beside) if beside.exists() else (shutil.which(name) or name)
+
+
+WORM = executable('worm')
 
 
 def ros_environment(domain_id: int, tmp_path: Path) -> dict[str, str]:

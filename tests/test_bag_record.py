@@ -33,5 +33,7 @@ def test_record_late_topic_keeps_every_message_and_closes_on_signal(
     with AnyReader([bag], default_typestore=typestore()) as reader:
         seqs = [int(reader.deserialize(raw, conn.msgtype).position[0])
                 for conn, _t, raw in reader.messages()]
-    assert seqs == list(range(seqs[0], total)), 'a message between first and last is missing'
+    assert seqs == list(range(seqs[0], seqs[-1] + 1)), 'a message in between is missing'
+    # The talker counts a message once published; a signal inside its tick may come in between.
+    assert seqs[-1] in (total - 1, total)
     assert len(seqs) > 100

@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 import yaml
 
-from tests.support import Proc, ProcessGroup, VENV_BIN
+from tests.support import executable, Proc, ProcessGroup
 from worm_common.robot import default_robot
 from worm_driver.bus_msgs import PARAMETERS
 from worm_driver.mapping import JointMapping
@@ -26,7 +26,7 @@ PROBE = NODES / 'bus_probe.py'
 EMULATOR = NODES / 'bus_emulator.py'
 PARAM_CHECK = NODES / 'bus_param_check.py'
 PUB = NODES / 'control_pub.py'
-VIRTUAL_BUS = str(VENV_BIN / 'virtual_bus')
+VIRTUAL_BUS = executable('virtual_bus')
 NAMES = list(default_robot().joint_names)
 TARGET = [0.3, -0.2, 0.1, 0.25, -0.3]
 #: Half a servo unit (0.24°) plus a little: a read-back target is this close.

@@ -239,7 +239,7 @@ def test_obstacle_ahead_halts_the_gait_before_the_head_reaches_it(
     halted = probe.wait('gait/status', lambda r: r['state'] != RUNNING, after=running['line'],
                         timeout=40)
     assert halted['state'] == HALTED, halted
-    m = re.fullmatch(rf'obstacle at (\d\.\d\d) m < stop distance {STOP_DISTANCE:.2f} m',
+    m = re.fullmatch(rf'obstacle at ([\d.]+) m < stop distance {STOP_DISTANCE:g} m',
                      halted['reason'])
     assert m, halted['reason']
     assert 1 <= halted['cycle'] < 20

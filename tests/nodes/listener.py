@@ -31,6 +31,9 @@ def main(args=None) -> None:
         ros.spin(node)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
+    except Exception:
+        if ros.ok():
+            raise  # after shutdown (a publish racing SIGTERM under rclpy) it is no error
     finally:
         if node is not None:
             node.destroy_node()

@@ -40,6 +40,9 @@ def main(args=None) -> None:
         ros.spin(node)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
+    except Exception:
+        if ros.ok():
+            raise  # after shutdown (a publish racing SIGTERM under rclpy) it is no error
     finally:
         if node is not None:
             node.get_logger().info(f'talker shutting down after {node.count} messages')

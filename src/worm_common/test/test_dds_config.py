@@ -77,3 +77,11 @@ def test_qos_profile_needs_depth_or_history_and_rejects_unknown_arguments() -> N
         QoSProfile(reliability=ReliabilityPolicy.RELIABLE)
     with pytest.raises(TypeError, match='depht'):
         QoSProfile(depht=3)
+
+
+def test_localhost_range_uses_loopback_unless_the_user_names_interfaces() -> None:
+    opts = DiscoveryOptions('LOCALHOST')
+    assert '<NetworkInterface address="127.0.0.1"/>' in cyclone_config(opts, {})
+    own = '<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/>'
+    assert '127.0.0.1' not in cyclone_config(opts, {'CYCLONEDDS_URI': own})
+    assert '127.0.0.1' not in cyclone_config(DiscoveryOptions('SUBNET'), {})

@@ -43,12 +43,12 @@ def _say(text: str) -> None:
 
 
 def _launch(args: argparse.Namespace, out: Path, env: dict[str, str]) -> subprocess.Popen[bytes]:
-    worm = str(Path(sys.executable).parent / 'worm')
-    argv = [worm, 'launch', 'worm_bringup', 'emulated.launch.yaml', f'port:={out / "ttyV0"}',
+    argv = [sys.executable, '-m', 'worm_common.cli', 'launch', 'worm_bringup',
+            'emulated.launch.yaml', f'port:={out / "ttyV0"}',
             'record:=true', f'bag:={out / "bag"}', f'gui:={str(args.gui).lower()}',
             f'law:={args.law}', f'surface:={args.surface}']
     log = open(out / 'launch.log', 'wb')
-    _say('starting: ' + ' '.join(argv[1:]))
+    _say('starting: worm ' + ' '.join(argv[3:]))
     return subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT,
                             start_new_session=True)
 

@@ -75,7 +75,14 @@ def cyclone_config(options: DiscoveryOptions, env: Mapping[str, str] | None = No
     if localhost_peer or static_peers or no_multicast:
         config = '<CycloneDDS><Domain>'
         if no_multicast:
-            config += '<General><AllowMulticast>false</AllowMulticast></General>'
+            # Beyond rmw: with multicast off and only a localhost peer, Cyclone DDS 11 (the
+            # PyPI wheel) on the default interface is not discovered by rmw_cyclonedds'
+            # 0.10 (checked on Jazzy); on the loopback interface it is. Interfaces that the
+            # user configures in CYCLONEDDS_URI win (Cyclone refuses one listed twice).
+            own = 'NetworkInterface' in env.get('CYCLONEDDS_URI', '')
+            loopback = ('<Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
+                        if localhost_peer and not own else '')
+            config += f'<General>{loopback}<AllowMulticast>false</AllowMulticast></General>'
         if no_multicast and not localhost_peer and not static_peers:
             config += ('<Discovery><ParticipantIndex>none</ParticipantIndex>'
                        f'<Tag>ros_discovery_off_{os.getpid()}</Tag>')

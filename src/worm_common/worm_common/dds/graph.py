@@ -67,7 +67,8 @@ class Graph:
         # rmw_cyclonedds reads this keyless topic with KEEP_ALL: every participant's snapshot
         # shares one instance, so a depth-1 reader would keep only the latest participant's.
         self._info_reader = DataReader(participant, topic, qos=to_cyclone(QoSProfile(
-            history=HistoryPolicy.KEEP_ALL, durability=DurabilityPolicy.TRANSIENT_LOCAL)))
+            history=HistoryPolicy.KEEP_ALL, durability=DurabilityPolicy.TRANSIENT_LOCAL),
+            type_hash(_INFO_TYPE)))
         self._participants = BuiltinDataReader(participant, BuiltinTopicDcpsParticipant)
         self._participants_alive = ReadCondition(self._participants, _ALIVE)
         self._info_cls = info_cls

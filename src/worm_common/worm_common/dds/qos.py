@@ -120,7 +120,7 @@ qos_profile_parameter_events = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth
 
 
 def to_cyclone(profile: QoSProfile, type_hash: str | None = None, *,
-               writer: bool = False) -> Qos:
+               writer: bool = False, user_data: str = '') -> Qos:
     """The Cyclone DDS QoS rmw_cyclonedds uses for ``profile`` (reader or writer side)."""
     policies: list[Any] = []
     if profile.history == HistoryPolicy.KEEP_ALL:
@@ -147,6 +147,7 @@ def to_cyclone(profile: QoSProfile, type_hash: str | None = None, *,
     policies.append(Policy.DataRepresentation(use_cdrv0_representation=True))
     if writer:
         policies.append(Policy.WriterDataLifecycle(autodispose=False))
-    if type_hash:
-        policies.append(Policy.Userdata(f'typehash={type_hash};'.encode()))
+    text = user_data + (f'typehash={type_hash};' if type_hash else '')
+    if text:
+        policies.append(Policy.Userdata(text.encode()))
     return Qos(*policies)

@@ -23,13 +23,22 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
 from worm_common.dds.qos import qos_profile_services_default, to_cyclone
-from worm_common.dds.typesupport import service_wire_class
+from worm_common.dds.typesupport import service_wire_class, type_hash
 
 
 __all__ = ['Client', 'Service']
 
 _ANY = SampleState.Any | ViewState.Any | InstanceState.Any
 _NEW = SampleState.NotRead | ViewState.Any | InstanceState.Any
+
+
+_ids = itertools.count(1)
+
+
+def _service_id(context: Any) -> str:
+    """A client/service id as rmw_cyclonedds writes it: participant prefix and a counter."""
+    raw = context.participant.get_guid().bytes[:12] + next(_ids).to_bytes(4, 'big')
+    return f'{raw[0]:02x}' + ''.join(f'.{b:x}' for b in raw[1:])
 
 
 def _endpoints(context: Any, srv_type: str, name: str, *, server: bool) -> tuple[Any, Any, Any]:
@@ -39,14 +48,20 @@ def _endpoints(context: Any, srv_type: str, name: str, *, server: bool) -> tuple
     with context._lock:
         request_topic = Topic(participant, f'rq{name}Request', request_cls)
         reply_topic = Topic(participant, f'rr{name}Reply', response_cls)
-    reader_qos = to_cyclone(qos_profile_services_default)
-    writer_qos = to_cyclone(qos_profile_services_default, writer=True)
+    # USER_DATA as rmw: the service's (or client's) id, then the message's type hash.
+    tag = f'{"serviceid" if server else "clientid"}={_service_id(context)};'
+    hashes = {kind: type_hash(f'{srv_type}_{kind}') for kind in ('Request', 'Response')}
+    profile = qos_profile_services_default
     if server:
-        reader = DataReader(participant, request_topic, qos=reader_qos)
-        writer = DataWriter(participant, reply_topic, qos=writer_qos)
+        reader = DataReader(participant, request_topic, qos=to_cyclone(
+            profile, hashes['Request'], user_data=tag))
+        writer = DataWriter(participant, reply_topic, qos=to_cyclone(
+            profile, hashes['Response'], writer=True, user_data=tag))
     else:
-        reader = DataReader(participant, reply_topic, qos=reader_qos)
-        writer = DataWriter(participant, request_topic, qos=writer_qos)
+        reader = DataReader(participant, reply_topic, qos=to_cyclone(
+            profile, hashes['Response'], user_data=tag))
+        writer = DataWriter(participant, request_topic, qos=to_cyclone(
+            profile, hashes['Request'], writer=True, user_data=tag))
     return reader, writer, response_cls if server else request_cls
 
 

@@ -2,12 +2,14 @@
 ``worm param list | get | set | dump``: the ``ros2 param`` subset over a node's parameter services.
 
 On the DDS backend this talks rmw_cyclonedds' service layout, so it reaches our nodes and ROS 2
-nodes on Cyclone DDS. Under rclpy, use ``ros2 param``.
+nodes on Cyclone DDS. Under rclpy it hands over to ``ros2 param`` with the same arguments.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
 from typing import Any
 
 import yaml
@@ -80,7 +82,18 @@ def _value(msg: Any) -> Any:
     return parameter_from_msg(message_class('rcl_interfaces/msg/Parameter')(name='', value=msg))
 
 
+def _ros2_param(args: argparse.Namespace) -> None:
+    """Under rclpy, ``ros2 param`` does the same job: hand over to it."""
+    from worm_common import ros
+    if ros.BACKEND != 'rclpy' or shutil.which('ros2') is None:
+        return
+    argv = ['ros2', 'param', args.param_verb, '--', args.node]  # values like -2.0 stay values
+    argv += [getattr(args, k) for k in ('name', 'value') if getattr(args, k, None) is not None]
+    os.execvp('ros2', argv)
+
+
 def _with_remote(args: argparse.Namespace, body: Any) -> int:
+    _ros2_param(args)
     remote = _Remote(args.node, args.timeout)
     try:
         return int(body(remote))

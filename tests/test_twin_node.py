@@ -15,6 +15,7 @@ from typing import Any
 import pytest
 
 from tests.support import Proc, ProcessGroup
+from worm_common import ros
 from worm_sim.errors import CommandError, SimConfigError
 from worm_sim.twin_loop import loop_health, TickLoop
 from worm_sim.twin_msgs import joint_vector
@@ -179,7 +180,8 @@ def test_worm_param_set_reaches_the_running_node_and_bad_values_are_refused(
         procs: ProcessGroup) -> None:
     twin(procs, 'mode:=twin')
     bad = procs.worm('bad', 'param', 'set', '/worm/twin', 'divergence_window', '-2.0')
-    assert bad.wait() == 1
+    # worm param exits 1 on a refusal; under rclpy it hands over to ros2 param, which exits 0.
+    assert bad.wait() in ((0, 1) if ros.BACKEND == 'rclpy' else (1,))
     assert 'divergence_window -2.0 must be a finite number > 0' in bad.output
     good = procs.worm('good', 'param', 'set', '/worm/twin', 'divergence_window', '1.5')
     assert good.wait() == 0, good.output

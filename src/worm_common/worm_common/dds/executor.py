@@ -149,6 +149,8 @@ class SingleThreadedExecutor:
     def _run_ready(self) -> None:
         for node in self.get_nodes():
             for item in (*node.subscriptions, *getattr(node, 'services', ())):
+                if not item.condition.is_triggered():  # no unread sample: skip the take
+                    continue
                 for msg in item.take():
                     item.callback(msg)
             for timer in list(node.timers):

@@ -12,7 +12,7 @@ launch:
 - arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
 - arg: {name: cycles, default: '0', description: 'gait cycles to run; 0 = until stopped'}
 - arg: {name: start, default: 'false', description: 'start the gait at once'}
-- arg: {name: stop_distance, default: '0.0', description: 'halt below this range [m]; 0 = off'}
+- arg: {name: stop_distance, default: '0.0', description: 'start-up gait: halt below this range [m]; 0 = off (a gait/command carries its own)'}
 - arg: {name: gui, default: 'false', description: 'open the PyBullet window'}
 - arg: {name: physics_rate, default: '500.0', description: 'twin physics rate [Hz] (docs/sim.md)'}
 - arg: {name: solver_iterations, default: '100', description: 'twin solver iterations'}

@@ -12,7 +12,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parent.parent / 'src'
 #: Modules allowed to need ROS or DDS: node files, the runtime, and CLI verbs that start it.
-RUNTIME = ('worm_common.dds', 'worm_common.ros', 'worm_common.messages')
+RUNTIME = ('worm_common.dds', 'worm_common.ros', 'worm_common.messages', 'worm_common.node_main')
 
 BLOCKER = '''
 import importlib.abc, sys

@@ -14,12 +14,12 @@ parameter updates are refused with the reason; the node keeps its previous state
 from __future__ import annotations
 
 import math
-import signal
 from typing import Any
 
 import numpy as np
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 from worm_common.robot import default_robot
 from worm_control.config import ControllerConfig
 from worm_control.controller import Controller, ControlOutput
@@ -266,21 +266,4 @@ class ControllerNode(ros.Node):
 
 def main(args=None):
     """Run the controller node until shutdown (``ros2 run worm_control controller``)."""
-    ros.init(args=args)
-    node = None
-    try:
-        node = ControllerNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    except Exception:
-        if ros.ok():
-            raise
-        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
-    finally:
-        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
-        # cut the shutdown (servos made safe, bag closed) short.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    return spin_node(ControllerNode, args)

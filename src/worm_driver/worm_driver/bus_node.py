@@ -17,13 +17,13 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import replace
 import logging
-import signal
 import threading
 import time
 import traceback
 from typing import Any
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 from worm_driver.bus_msgs import (
     config_from,
     diagnostic_array,
@@ -243,21 +243,4 @@ class BusNode(ros.Node):
 
 def main(args=None):
     """Run the bus node until shutdown (``ros2 run worm_driver bus``)."""
-    ros.init(args=args)
-    node = None
-    try:
-        node = BusNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    except Exception:
-        if ros.ok():
-            raise
-        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
-    finally:
-        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
-        # cut the shutdown (servos made safe, bag closed) short.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    return spin_node(BusNode, args)

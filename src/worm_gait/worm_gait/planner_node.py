@@ -12,11 +12,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 import math
-import signal
 from typing import Any
 
 from worm_common import messages, ros
 from worm_common.errors import ParameterError
+from worm_common.node_main import spin_node
 from worm_common.robot import default_robot
 from worm_gait.errors import GaitError, GaitParameterError
 from worm_gait.planner import GaitPlanner
@@ -260,24 +260,7 @@ class PlannerNode(ros.Node):
 
 def main(args=None):
     """Run the planner node until shut down."""
-    ros.init(args=args)
-    node = None
-    try:
-        node = PlannerNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    except Exception:
-        if ros.ok():
-            raise
-        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
-    finally:
-        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
-        # cut the shutdown (servos made safe, bag closed) short.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    return spin_node(PlannerNode, args)
 
 
 if __name__ == '__main__':

@@ -16,11 +16,11 @@ one publish period per tick as fast as possible (``real_time: false``, publishin
 
 from __future__ import annotations
 
-import signal
 import time
 from typing import Any
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 from worm_sim.config import ControlKind, TwinMode
 from worm_sim.divergence import DiagnosticLevel, divergence_health
 from worm_sim.errors import CommandError, SimConfigError, SimError
@@ -244,28 +244,7 @@ class TwinNode(ros.Node):
 
 def main(args=None):
     """Run the twin node until shut down; 1 if its parameters are refused."""
-    ros.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = TwinNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    except SimError:
-        code = 1        # already logged by the node with the reason
-    except Exception:
-        if ros.ok():
-            raise
-        # An error after the context shut down (a publish racing SIGTERM) ends the node quietly.
-    finally:
-        # Ctrl-C reaches a launched node twice (terminal and launcher): the second must not
-        # cut the shutdown (servos made safe, bag closed) short.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
-    return code
+    return spin_node(TwinNode, args, (SimError,))
 
 
 if __name__ == '__main__':

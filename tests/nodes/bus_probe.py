@@ -10,6 +10,7 @@ import sys
 import time
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 
 
 def _stamp(msg) -> float:
@@ -53,17 +54,7 @@ class BusProbe(ros.Node):
 
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
-        node = BusProbe()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    spin_node(BusProbe, args)
 
 
 if __name__ == '__main__':

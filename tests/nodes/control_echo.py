@@ -4,6 +4,7 @@ import json
 import sys
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 
 
 def _stamp(msg) -> float:
@@ -44,17 +45,7 @@ class ControlEcho(ros.Node):
 
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
-        node = ControlEcho()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    spin_node(ControlEcho, args)
 
 
 if __name__ == '__main__':

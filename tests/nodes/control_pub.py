@@ -12,6 +12,7 @@ import math
 import sys
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 from worm_common.robot import default_robot
 
 
@@ -59,17 +60,7 @@ class ControlPub(ros.Node):
 
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
-        node = ControlPub()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    spin_node(ControlPub, args)
 
 
 if __name__ == '__main__':

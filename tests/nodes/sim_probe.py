@@ -13,6 +13,7 @@ import sys
 import time
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 
 
 NAMES = ['joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5']
@@ -112,17 +113,7 @@ class SimProbe(ros.Node):
 
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
-        node = SimProbe()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    spin_node(SimProbe, args)
 
 
 if __name__ == '__main__':

@@ -46,3 +46,17 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):  # type
     report = outcome.get_result()
     if report.when == 'call':
         item.rep_call = report  # type: ignore[attr-defined]
+
+
+@pytest.fixture
+def probe_factory(procs: ProcessGroup, tmp_path: Path):
+    """Start system probes (tests/nodes/system_probe.py) that are closed after the test."""
+    from tests.system_support import Probe
+    made: list[Probe] = []
+
+    def make(*topics: str) -> Probe:
+        made.append(Probe(procs, tmp_path, *topics))
+        return made[-1]
+    yield make
+    for p in made:
+        p.close()

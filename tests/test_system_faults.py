@@ -8,138 +8,29 @@ tests/nodes/system_probe.py (JSON lines out, orders in through a FIFO).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-import json
 import math
 import os
 from pathlib import Path
 import re
-import shlex
 import signal
-import subprocess
 import time
-from typing import Any
 
 import pytest
 
-from tests.support import Proc, ProcessGroup, WORM
-from worm_common.robot import default_robot
+from tests.support import ProcessGroup
+from tests.system_support import (
+    assert_alive,
+    diag,
+    emulated_commands,
+    HALTED,
+    IDLE,
+    launch,
+    NAMES,
+    pid_of,
+    RUNNING,
+    START,
+)
 
-
-PROBE = Path(__file__).parent / 'nodes' / 'system_probe.py'
-NAMES = list(default_robot().joint_names)
-#: The scenario's flowing topics, each must carry a message within this time [s].
-FLOW_TIMEOUT = 5.0
-Record = dict[str, Any]
-START, HALTED, IDLE, RUNNING = 1, 4, 0, 1
-
-
-class Probe:
-    """tests/nodes/system_probe.py: records out (``t`` on time.monotonic()), orders in."""
-
-    def __init__(self, procs: ProcessGroup, tmp_path: Path, *topics: str) -> None:
-        fifo = tmp_path / 'orders'
-        os.mkfifo(fifo)
-        self._fd = os.open(fifo, os.O_RDWR)     # never blocks; the probe reads when it is up
-        params = ['-p', f'topics:={json.dumps(list(topics))}'] if topics else []
-        self.proc: Proc = procs.python('probe', PROBE, str(fifo), '--ros-args',
-                                       '-r', '__ns:=/worm', *params)
-
-    def close(self) -> None:
-        os.close(self._fd)
-
-    def send(self, **order: Any) -> None:
-        os.write(self._fd, (json.dumps(order) + '\n').encode())
-
-    def gait(self, action: int = START, **fields: Any) -> None:
-        self.send(gait={'action': action, **fields})
-
-    def joints(self, topic: str, position: list[float], names: list[str] = NAMES,
-               subscribers: int = 1) -> None:
-        self.send(joints={'topic': topic, 'name': names, 'position': position},
-                  subscribers=subscribers)
-
-    def mark(self) -> int:
-        """The index of the next output line."""
-        return len(self.proc.lines)
-
-    def records(self, topic: str, after: int = 0) -> Iterator[Record]:
-        for i, line in enumerate(list(self.proc.lines[after:]), after):
-            if line.startswith('{'):
-                rec = json.loads(line)
-                if rec.get('topic') == topic:
-                    rec['line'] = i
-                    yield rec
-
-    def wait(self, topic: str, pred: Callable[[Record], bool] = lambda r: True, after: int = 0,
-             timeout: float = 10.0) -> Record:
-        """The first ``topic`` record from line ``after`` on matching ``pred``."""
-        deadline = time.monotonic() + timeout
-        while True:
-            for rec in self.records(topic, after):
-                after = rec['line'] + 1
-                if pred(rec):
-                    return rec
-            if self.proc.popen.poll() is not None:
-                raise AssertionError(f'probe exited ({self.proc.popen.poll()})')
-            if time.monotonic() > deadline:
-                raise AssertionError(f'no {topic} record as expected in {timeout} s')
-            time.sleep(0.05)        # poll interval of the collected output, bounded
-
-    def flowing(self, topics: tuple[str, ...], after: int) -> None:
-        """Each of ``topics`` carries a message after line ``after``."""
-        for topic in topics:
-            self.wait(topic, after=after, timeout=FLOW_TIMEOUT)
-
-
-@pytest.fixture
-def probe_factory(procs: ProcessGroup, tmp_path: Path) -> Iterator[Callable[..., Probe]]:
-    made: list[Probe] = []
-
-    def make(*topics: str) -> Probe:
-        made.append(Probe(procs, tmp_path, *topics))
-        return made[-1]
-    yield make
-    for p in made:
-        p.close()
-
-
-def diag(name: str, pred: Callable[[Record], bool] = lambda r: True) -> Callable[[Record], bool]:
-    """A predicate on /diagnostics records of the status ``name``."""
-    return lambda r: r['name'] == name and pred(r)
-
-
-def launch(procs: ProcessGroup, tmp_path: Path, scenario: str, *args: str) -> Proc:
-    """``worm launch worm_bringup <scenario>`` with ``args``; returns when it runs."""
-    proc = procs.worm('launch', 'launch', 'worm_bringup', scenario, *args)
-    proc.wait_for(r'\[twin-\d+\].*twin up', timeout=30)
-    return proc
-
-
-def pid_of(launch_proc: Proc, executable: str) -> int:
-    """The pid the launch reports for ``executable``'s process."""
-    m = launch_proc.wait_for(rf'\[{executable}-\d+\]: process started with pid \[(\d+)\]')
-    return int(m.group(1))
-
-
-def assert_alive(launch_proc: Proc) -> None:
-    assert launch_proc.popen.poll() is None, 'the launch stopped'
-    assert 'process has died' not in launch_proc.output
-
-
-def emulated_commands(tmp_path: Path, *args: str) -> dict[str, list[str]]:
-    """The processes of emulated.launch.yaml as `worm launch -p` plans them, by executable."""
-    out = subprocess.run([WORM, 'launch', '-p', 'worm_bringup', 'emulated.launch.yaml',
-                          f'port:={tmp_path / "ttyV0"}', *args], capture_output=True, text=True,
-                         timeout=30, check=True).stdout
-    plan = {}
-    for line in out.splitlines():
-        label, _, command = line.partition(': ')
-        plan[label.rsplit('-', 1)[0]] = shlex.split(command)
-    return plan
-
-
-# --- 1. the bus node killed and restarted ------------------------------------------------------
 
 def test_killed_bus_node_makes_the_controller_stale_and_a_restart_recovers(
         procs: ProcessGroup, tmp_path: Path, probe_factory) -> None:

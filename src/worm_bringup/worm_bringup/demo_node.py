@@ -58,12 +58,14 @@ class DemoMonitor(ros.Node):
     def _on_odom(self, msg: Any) -> None:
         self.odom_stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
-    def odometry_after(self, margin: float = 0.3) -> bool:
-        """The twin's odometry covers the last status by ``margin`` [s] (the bag's last cycle)."""
+    def odometry_after(self, stamp: float) -> bool:
+        """The twin's odometry has reached ``stamp`` [s] (so the bag holds the last cycle)."""
+        return self.odom_stamp >= stamp
+
+    def status_stamp(self) -> float:
+        """Header stamp of the last gait status [s]."""
         s = self.status
-        if s is None:
-            return False
-        return self.odom_stamp >= s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec + margin
+        return 0.0 if s is None else s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
 
     def _on_div(self, msg: Any) -> None:
         self.divergence = msg

@@ -91,8 +91,9 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes]) -> str:
             return 'the gait did not finish in time'
         if not node.finished(gait):
             return node.refused()
-        # Let the bag take the twin's odometry past the last cycle's end.
-        spin_until(node, node.odometry_after, 5.0, alive)
+        # Let the bag take the twin's odometry a little past the last cycle's end.
+        end = node.status_stamp() + 0.3
+        spin_until(node, lambda: node.odometry_after(end), 5.0, alive)
         return ''
     finally:
         node.destroy_node()

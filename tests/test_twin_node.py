@@ -239,7 +239,8 @@ def test_fast_loop_runs_one_publish_period_per_tick_and_reports_its_factor() -> 
 
 def test_joint_vector_reorders_by_name_and_refuses_bad_messages() -> None:
     assert joint_vector(['b', 'a'], [2.0, 1.0], ['a', 'b'], 'cmd') == [1.0, 2.0]
-    assert joint_vector([], [1.0, 2.0], ['a', 'b'], 'cmd') == [1.0, 2.0]
+    with pytest.raises(CommandError, match=r'cmd: names no joint \(2 values\)'):
+        joint_vector([], [1.0, 2.0], ['a', 'b'], 'cmd')  # the bus node refuses it too
     with pytest.raises(CommandError, match=r"cmd: unknown joint\(s\) \['c'\]"):
         joint_vector(['a', 'c'], [1.0, 2.0], ['a', 'b'], 'cmd')
     with pytest.raises(CommandError, match='cmd: 2 names but 1 values'):

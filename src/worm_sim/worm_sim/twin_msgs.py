@@ -40,12 +40,13 @@ def joint_vector(names: Sequence[str], values: Sequence[float], expected: Sequen
     """
     ``values`` reordered to ``expected`` by ``names``; CommandError saying what is wrong.
 
-    Every expected joint must be named exactly once and nothing else; an unnamed message is
-    accepted when it has one value per joint (taken in order). Values must be finite.
+    Every expected joint must be named exactly once and nothing else (as the bus node requires:
+    in mode twin an unnamed command the twin took in order would move the twin, not the robot).
+    Values must be finite.
     """
     names, values = list(names), [float(v) for v in values]
     if not names:
-        names = list(expected) if len(values) == len(expected) else names
+        raise CommandError(f'{what}: names no joint ({len(values)} values)')
     if len(names) != len(values):
         raise CommandError(f'{what}: {len(names)} names but {len(values)} values')
     unknown = [n for n in names if n not in expected]

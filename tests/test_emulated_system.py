@@ -14,8 +14,10 @@ from worm_common.interfaces import typestore
 
 #: Joint tracking error bound (RMS over all joints of twin vs hardware, and controller) [deg].
 TRACKING_RMS_DEG = 3.0
-#: Head displacement per 2 cm cycle the rigid twin achieves on wood (docs/sim.md: 1.6-1.9 cm).
-DISPLACEMENT_BAND_CM = (1.2, 2.3)
+#: Head displacement per 2 cm cycle on wood: each cycle, and their mean [cm]. A single cycle
+#: scatters (the A -> B two-anchor contest, docs/bringup.md: 1.09-1.69 cm measured).
+CYCLE_BAND_CM = (0.8, 2.3)
+MEAN_BAND_CM = (1.2, 2.0)
 EXPECTED_TOPICS = {
     '/worm/joint_states', '/worm/joint_commands', '/worm/joint_setpoints', '/worm/gait/status',
     '/worm/gait/command', '/worm/controller/state', '/worm/servo_states', '/worm/range',
@@ -35,8 +37,10 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
 
     per_cycle = [100 * d for d in report['displacement']['a']['per_cycle_m']]
     assert len(per_cycle) == 2
-    lo, hi = DISPLACEMENT_BAND_CM
+    lo, hi = CYCLE_BAND_CM
     assert all(lo < d < hi for d in per_cycle), per_cycle
+    lo, hi = MEAN_BAND_CM
+    assert lo < sum(per_cycle) / len(per_cycle) < hi, per_cycle
 
     with AnyReader([out / 'bag'], default_typestore=typestore()) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 import queue
@@ -12,7 +13,7 @@ import subprocess
 import sys
 import threading
 import time
-from typing import Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 
 VENV_BIN = Path(sys.executable).parent
@@ -152,3 +153,34 @@ class ProcessGroup:
             out.append(f'\n===== {proc.name}: {" ".join(proc.argv)} (exit {proc.popen.poll()})\n')
             out.append(proc.output + '\n')
         return ''.join(out)
+
+
+def json_records(proc: Proc, start: int = 0) -> Iterator[tuple[int, dict[str, Any]]]:
+    """(line index, record) of every JSON line a probe printed, from line ``start`` on."""
+    for i, line in enumerate(list(proc.lines[start:]), start):
+        if line.startswith('{'):
+            yield i, json.loads(line)
+
+
+def collect(proc: Proc, topic: str, count: int, where: Callable[[dict], bool] = lambda r: True,
+            after: int = 0, timeout: float = 10.0) -> tuple[list[dict[str, Any]], int]:
+    """
+    ``count`` records of ``topic`` after line ``after`` matching ``where``; the next line.
+
+    A record names its topic in ``topic``; the virtual bus's state records, which have none,
+    count as topic ``state``.
+    """
+    deadline = time.monotonic() + timeout
+    found: list[dict[str, Any]] = []
+    seen = after
+    while time.monotonic() < deadline:
+        for i, rec in json_records(proc, seen):
+            seen = i + 1
+            if rec.get('topic', 'state' if 'state' in rec else '') == topic and where(rec):
+                found.append(rec)
+                if len(found) == count:
+                    return found, seen
+        if proc.popen.poll() is not None:
+            break
+        time.sleep(0.01)  # a poll of the collected output, bounded by the deadline
+    raise AssertionError(f'{proc.name}: {len(found)} of {count} {topic} records in {timeout} s')

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-import json
 import math
 from pathlib import Path
 import re
@@ -14,7 +12,7 @@ from typing import Any
 import pytest
 import yaml
 
-from tests.support import executable, Proc, ProcessGroup
+from tests.support import collect, executable, json_records, Proc, ProcessGroup
 from worm_common.robot import default_robot
 from worm_driver.bus_msgs import PARAMETERS
 from worm_driver.mapping import JointMapping
@@ -78,29 +76,6 @@ def start_pub(procs: ProcessGroup, name: str, position: Any, *params: str) -> Pr
     return procs.python(name, PUB, *args)
 
 
-def _records(proc: Proc, start: int = 0) -> Iterator[tuple[int, dict[str, Any]]]:
-    for i, line in enumerate(list(proc.lines[start:]), start):
-        if line.startswith('{'):
-            yield i, json.loads(line)
-
-
-def collect(proc: Proc, topic: str, count: int, where: Callable[[dict], bool] = lambda r: True,
-            after: int = 0, timeout: float = 10.0) -> tuple[list[dict[str, Any]], int]:
-    """``count`` records of ``topic`` after line ``after`` matching ``where``; the next line."""
-    deadline = time.monotonic() + timeout
-    found: list[dict[str, Any]] = []
-    seen = after
-    while time.monotonic() < deadline:
-        for i, rec in _records(proc, seen):
-            seen = i + 1
-            if rec.get('topic', 'state' if 'state' in rec else '') == topic and where(rec):
-                found.append(rec)
-                if len(found) == count:
-                    return found, seen
-        if proc.popen.poll() is not None:
-            break
-        time.sleep(0.01)  # a poll of the collected output, bounded by the deadline
-    raise AssertionError(f'{proc.name}: {len(found)} of {count} {topic} records in {timeout} s')
 
 
 def at_target(rec: dict[str, Any], target: list[float] = TARGET) -> bool:
@@ -269,7 +244,7 @@ def test_runtime_updates_of_read_only_or_invalid_parameters_are_refused(
                          'on_shutdown="unload"', '--ros-args', '-p',
                          f'port:={tmp_path / "absent"}')
     assert check.wait(timeout=20) == 0, check.output
-    results = [r for _, r in _records(check)]
+    results = [r for _, r in json_records(check)]
     assert [r['successful'] for r in results] == [False, False, False, False, True, True]
     assert 'port' in results[0]['reason'] and results[0]['value'].endswith('absent')
     assert 'watchdog_timeout = -1.0 is out of range' in results[1]['reason']

@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
-import json
 from pathlib import Path
 import re
-import time
 from typing import Any
 
 import numpy as np
 import pytest
 import yaml
 
-from tests.support import Proc, ProcessGroup
+from tests.support import collect, json_records, Proc, ProcessGroup
 from worm_common.robot import default_robot
 
 
@@ -46,29 +44,6 @@ def start_pub(procs: ProcessGroup, name: str, topic: str, position: Any, *params
     return procs.python(name, PUB, *args)
 
 
-def _records(proc: Proc, start: int = 0) -> Iterator[tuple[int, dict[str, Any]]]:
-    for i, line in enumerate(list(proc.lines[start:]), start):
-        if line.startswith('{'):
-            yield i, json.loads(line)
-
-
-def collect(proc: Proc, topic: str, count: int, where: Callable[[dict], bool] = lambda r: True,
-            after: int = 0, timeout: float = 10.0) -> tuple[list[dict[str, Any]], int]:
-    """``count`` records of ``topic`` after line ``after`` matching ``where``; the next line."""
-    deadline = time.monotonic() + timeout
-    found: list[dict[str, Any]] = []
-    seen = after
-    while time.monotonic() < deadline:
-        for i, rec in _records(proc, seen):
-            seen = i + 1
-            if rec['topic'] == topic and where(rec):
-                found.append(rec)
-                if len(found) == count:
-                    return found, seen
-        if proc.popen.poll() is not None:
-            break
-        time.sleep(0.01)  # a poll of the collected output, bounded by the deadline
-    raise AssertionError(f'{proc.name}: {len(found)} of {count} {topic} records in {timeout} s')
 
 
 def test_servo_command_is_setpoint_plus_correction_within_limits(procs: ProcessGroup) -> None:
@@ -78,7 +53,7 @@ def test_servo_command_is_setpoint_plus_correction_within_limits(procs: ProcessG
     collect(echo, '/diagnostics', 1, lambda r: r['message'].startswith('waiting'))
     setpoints.wait_for('sent 10')
     ctl.wait_for('no joint_commands until every joint has a setpoint and a measurement')
-    assert not [r for _, r in _records(echo) if r['topic'] == 'joint_commands']
+    assert not [r for _, r in json_records(echo) if r['topic'] == 'joint_commands']
     start_pub(procs, 'states', 'joint_states', [0.0] * 5, 'velocity:=[0.0, 0.0, 0.0, 0.0, 0.0]')
     commands, _ = collect(echo, 'joint_commands', 5)
     expected = np.minimum(1.5 * SETPOINT, UPPER)

@@ -16,6 +16,7 @@ import threading
 import time
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 
 
 class GaitProbe(ros.Node):
@@ -75,20 +76,13 @@ def read_orders(node: GaitProbe, path: str) -> None:
 
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
+    def make() -> GaitProbe:
         node = GaitProbe()
         paths = [a for a in sys.argv[1:2] if a != '--ros-args']
         if paths:
             threading.Thread(target=read_orders, args=(node, paths[0]), daemon=True).start()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+        return node
+    spin_node(make, args)
 
 
 if __name__ == '__main__':

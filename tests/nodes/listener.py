@@ -3,6 +3,7 @@
 import sys
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 
 
 class Listener(ros.Node):
@@ -24,20 +25,7 @@ class Listener(ros.Node):
 
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
-        node = Listener()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    except Exception:
-        if ros.ok():
-            raise  # after shutdown (a publish racing SIGTERM under rclpy) it is no error
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+    spin_node(Listener, args)
 
 
 if __name__ == '__main__':

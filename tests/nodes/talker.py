@@ -3,6 +3,7 @@
 import sys
 
 from worm_common import messages, ros
+from worm_common.node_main import spin_node
 
 
 class Talker(ros.Node):
@@ -31,23 +32,14 @@ class Talker(ros.Node):
         self.pub.publish(msg)
         self.count += 1
 
+    def destroy_node(self) -> None:
+        """The shutdown hook the signal tests look for."""
+        self.get_logger().info(f'talker shutting down after {self.count} messages')
+        super().destroy_node()
+
 
 def main(args=None) -> None:
-    ros.init(args=args)
-    node = None
-    try:
-        node = Talker()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.ExternalShutdownException):
-        pass
-    except Exception:
-        if ros.ok():
-            raise  # after shutdown (a publish racing SIGTERM under rclpy) it is no error
-    finally:
-        if node is not None:
-            node.get_logger().info(f'talker shutting down after {node.count} messages')
-            node.destroy_node()
-        ros.try_shutdown()
+    spin_node(Talker, args)
 
 
 if __name__ == '__main__':

@@ -1,4 +1,7 @@
-"""Message classes of the DDS backend: defaults, constants, bytes identical to rosbags' CDR."""
+"""Message classes of the DDS backend: defaults, constants, bytes identical to rosbags' CDR.
+
+And the compiled codec the backend publishes and takes with, against cyclonedds' machinery.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +9,7 @@ import numpy as np
 import pytest
 from rosbags.typesys.base import Nodetype
 
+from worm_common.dds.cdr import codec
 from worm_common.dds.typesupport import message_class, type_hash
 from worm_common.errors import InterfaceError
 from worm_common.interfaces import typestore, WORM_MSGS
@@ -124,3 +128,69 @@ def test_from_dict_builds_nested_message_sequences() -> None:
     assert type(msg.components[0]).__name__ == 'ControlComponent'
     assert cls.deserialize(msg.serialize()) == msg
     assert to_dict(msg)['components'] == [{'name': 'p', 'values': [0.5]}]
+
+
+# The compiled codec (worm_common.dds.cdr) against cyclonedds' own IDL machinery ----------
+def _all_types() -> list[str]:
+    store = typestore()
+    return sorted(n for n, (_, fields) in store.fielddefs.items()
+                  if 'wstring' not in repr(fields))
+
+
+def _padded(data: bytes) -> bytes:
+    return data.ljust((len(data) + 3) & ~3, b'\0')
+
+
+@pytest.mark.parametrize('name', _all_types())
+def test_codec_writes_and_reads_what_cyclonedds_does(name: str) -> None:
+    store = typestore()
+    cls = message_class(name)
+    for seed in (1, 2, 3):
+        msg, _ = _sample(store, name, seed)
+        wire = _padded(msg.serialize())
+        assert codec(cls).serialize(msg) == wire
+        theirs = cls.deserialize(wire)  # octet arrays read back as bytes, sequences as lists
+        assert codec(cls).deserialize(wire) == theirs
+        assert codec(cls).serialize(theirs) == wire
+
+
+def test_codec_reads_empty_sequences_before_aligned_fields() -> None:
+    cls = message_class('sensor_msgs/msg/JointState')
+    msg = cls(name=[], position=[], velocity=[1.5], effort=[])
+    wire = codec(cls).serialize(msg)
+    assert wire == _padded(msg.serialize())
+    assert codec(cls).deserialize(wire) == msg
+
+
+def test_codec_hands_big_endian_data_to_cyclonedds() -> None:
+    from cyclonedds.idl._support import Endianness
+    cls = message_class('nav_msgs/msg/Odometry')
+    msg, _ = _sample(typestore(), 'nav_msgs/msg/Odometry', 4)
+    wire = msg.serialize(endianness=Endianness.Big)
+    assert wire[:2] == b'\x00\x00'
+    assert codec(cls).deserialize(wire) == msg
+
+
+def test_codec_refuses_truncated_data_naming_the_type() -> None:
+    cls = message_class('sensor_msgs/msg/JointState')
+    wire = codec(cls).serialize(cls(name=['a', 'b'], position=[1.0, 2.0]))
+    with pytest.raises(ValueError, match=r'malformed sensor_msgs/msg/JointState data \(20 b'):
+        codec(cls).deserialize(wire[:20])
+
+
+def test_codec_refuses_bad_field_values_naming_them() -> None:
+    cls = message_class('sensor_msgs/msg/JointState')
+    with pytest.raises(TypeError, match='cannot serialize sensor_msgs/msg/JointState'):
+        codec(cls).serialize(cls(position=['nope']))
+    imu = message_class('sensor_msgs/msg/Imu')
+    with pytest.raises(TypeError, match='orientation_covariance must have 9 elements, got 2'):
+        codec(imu).serialize(imu(orientation_covariance=[0.0, 1.0]))
+
+
+def test_codec_of_service_wire_class_writes_rmw_request_header() -> None:
+    from worm_common.dds.typesupport import service_wire_class
+    cls = service_wire_class('rcl_interfaces/srv/GetParameters_Request')
+    msg = cls(client_guid=2**63 + 5, sequence_number=-7, names=['a', 'bc'])
+    wire = codec(cls).serialize(msg)
+    assert wire == _padded(msg.serialize())
+    assert codec(cls).deserialize(wire) == msg

@@ -10,6 +10,7 @@ from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 
+from worm_common.dds.cdr import codec
 from worm_common.dds.qos import QoSProfile, to_cyclone
 from worm_common.dds.time import Clock, Duration, Time
 from worm_common.dds.typesupport import ros_type_name, type_hash
@@ -34,6 +35,7 @@ class Publisher:
                                   qos=to_cyclone(qos, type_hash(ros_type_name(msg_type)),
                                                  writer=True))
         self.guid = self._writer.get_guid().bytes
+        self._serialize = codec(msg_type).serialize
 
     @property
     def topic(self) -> str:
@@ -46,13 +48,14 @@ class Publisher:
             raise RuntimeError("Failed to publish: publisher's context is invalid")
         if isinstance(msg, (bytes, bytearray, memoryview)):
             data = bytes(msg)
-            ret = ddspy_write(self._writer._ref, data.ljust((len(data) + 3) & ~3, b'\0'))
-            if ret < 0:
-                raise RuntimeError(f'failed to publish serialized message: DDS error {ret}')
-            return
-        if not isinstance(msg, self.msg_type):
+            data = data.ljust((len(data) + 3) & ~3, b'\0')
+        elif isinstance(msg, self.msg_type):
+            data = self._serialize(msg)
+        else:
             raise TypeError(f'Expected {self.msg_type.__name__}, got {type(msg).__name__}')
-        self._writer.write(msg)
+        ret = ddspy_write(self._writer._ref, data)
+        if ret < 0:
+            raise RuntimeError(f'failed to publish on {self.topic_name}: DDS error {ret}')
 
     def get_subscription_count(self) -> int:
         """Number of matched subscriptions."""
@@ -83,6 +86,7 @@ class Subscription:
                                   qos=to_cyclone(qos, type_hash(ros_type_name(msg_type))))
         self.condition = ReadCondition(self._reader, _NEW)
         self.guid = self._reader.get_guid().bytes
+        self._deserialize = codec(msg_type).deserialize
 
     @property
     def topic(self) -> str:
@@ -98,7 +102,7 @@ class Subscription:
         for data, info in taken:
             if not info.valid_data:  # writer gone (NOT_ALIVE_NO_WRITERS) or disposed
                 continue
-            out.append(bytes(data) if self.raw else self.msg_type.deserialize(data))
+            out.append(bytes(data) if self.raw else self._deserialize(data))
         return out
 
     def get_publisher_count(self) -> int:

@@ -86,7 +86,7 @@ def message_class(name: str) -> type[IdlStruct]:
 
 
 #: rmw_cyclonedds' request header, written before a service request's or reply's fields.
-SERVICE_HEADER = (('client_guid', t.uint64), ('sequence_number', t.int64))
+SERVICE_HEADER = (('client_guid', 'uint64'), ('sequence_number', 'int64'))
 
 
 @cache
@@ -104,8 +104,8 @@ def _build(ros_name: str, leading: tuple[tuple[str, Any], ...]) -> type[IdlStruc
     base = ros_name.rsplit('/', 1)[1]
     namespace = IdlMeta.__prepare__(base, (IdlStruct,), typename=dds_type_name(ros_name))
     namespace['__idl_annotations__']['extensibility'] = 'final'
-    for fname, idl in leading:
-        namespace['__annotations__'][fname] = idl
+    for fname, kind in leading:
+        namespace['__annotations__'][fname] = _BASE[kind]
         namespace[fname] = 0
     for fname, desc in fields:
         idl, factory = _field(desc)
@@ -122,6 +122,7 @@ def _build(ros_name: str, leading: tuple[tuple[str, Any], ...]) -> type[IdlStruc
     for cname, _ctype, value in consts:
         setattr(cls, cname, value)
     cls.__ros_type__ = ros_name  # type: ignore[attr-defined]
+    cls.__wire_leading__ = leading  # type: ignore[attr-defined]
     cls.__module__ = 'worm_common.messages.' + ros_name.split('/')[0]
     return cls
 

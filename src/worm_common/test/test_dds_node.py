@@ -142,3 +142,76 @@ def test_timer_fires_at_its_period_without_busy_waiting(node_factory) -> None:
     assert 9 <= len(calls) <= 13
     assert all(0.03 < g < 0.08 for g in gaps)
     assert time.process_time() - cpu0 < 0.15
+
+
+def _spin_until(executor, check, timeout: float = 5.0) -> bool:
+    import time
+    end = time.monotonic() + timeout
+    while not check() and time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+    return bool(check())
+
+
+def test_executor_serves_every_triggered_subscription(node_factory) -> None:
+    from worm_common.dds.executor import SingleThreadedExecutor
+    node = node_factory('many')
+    js = message_class('sensor_msgs/msg/JointState')
+    got: dict[str, list[float]] = {'a': [], 'b': [], 'c': []}
+    pubs = {}
+    for topic in got:
+        node.create_subscription(js, topic, lambda m, t=topic: got[t].append(m.position[0]), 10)
+        pubs[topic] = node.create_publisher(js, topic, 10)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    assert _spin_until(executor, lambda: all(p.get_subscription_count() for p in pubs.values()))
+    for n, pub in enumerate(pubs.values()):
+        pub.publish(js(position=[float(n)]))
+    assert _spin_until(executor, lambda: all(got.values()))
+    assert got == {'a': [0.0], 'b': [1.0], 'c': [2.0]}
+
+
+def test_subscription_created_in_a_callback_is_served(node_factory) -> None:
+    from worm_common.dds.executor import SingleThreadedExecutor
+    node = node_factory('grows')
+    js = message_class('sensor_msgs/msg/JointState')
+    late: list[float] = []
+    made = []
+
+    def first(msg) -> None:
+        if not made:
+            made.append(node.create_subscription(js, 'late', lambda m: late.append(
+                m.position[0]), 10))
+    node.create_subscription(js, 'first', first, 10)
+    pub_first, pub_late = node.create_publisher(js, 'first', 10), node.create_publisher(
+        js, 'late', 10)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    assert _spin_until(executor, lambda: pub_first.get_subscription_count() == 1)
+    pub_first.publish(js())
+    assert _spin_until(executor, lambda: made and pub_late.get_subscription_count() == 1)
+    pub_late.publish(js(position=[7.0]))
+    assert _spin_until(executor, lambda: late == [7.0])
+
+
+def test_subscription_destroyed_by_another_callback_is_not_served(node_factory) -> None:
+    from worm_common.dds.executor import SingleThreadedExecutor
+    node = node_factory('shrinks')
+    js = message_class('sensor_msgs/msg/JointState')
+    seen: list[str] = []
+    victim = None
+
+    def killer(msg) -> None:
+        seen.append('killer')
+        node.destroy_subscription(victim)
+    node.create_subscription(js, 'kill', killer, 10)
+    victim = node.create_subscription(js, 'victim', lambda m: seen.append('victim'), 10)
+    pubs = [node.create_publisher(js, t, 10) for t in ('kill', 'victim')]
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    assert _spin_until(executor, lambda: all(p.get_subscription_count() for p in pubs))
+    pubs[1].publish(js())  # the victim has data waiting ...
+    pubs[0].publish(js())  # ... when the killer's callback destroys it
+    assert _spin_until(executor, lambda: 'killer' in seen)
+    for _ in range(5):
+        executor.spin_once(timeout_sec=0.02)
+    assert seen in (['killer'], ['victim', 'killer'])

@@ -39,6 +39,10 @@ class SingleThreadedExecutor:
         self._attached: set[int] = set()
         self._guard: Any = None
         self._waiting = False
+        #: Set by wake(): the entities to wait on must be gathered again.
+        self._dirty = True
+        self._ready_items: list[Any] = []
+        self._timers: list[Any] = []
 
     @property
     def context(self) -> Context:
@@ -70,6 +74,7 @@ class SingleThreadedExecutor:
 
     def wake(self) -> None:
         """Interrupt a wait under way so that entity changes are picked up."""
+        self._dirty = True
         if self._waiting and self._guard is not None:
             self._guard.set(True)
 
@@ -92,11 +97,12 @@ class SingleThreadedExecutor:
     def spin_once(self, timeout_sec: float | None = None) -> None:
         """Wait for work (up to ``timeout_sec``; forever if None or negative) and do it."""
         self._waiting = True
+        triggered = None
         try:
             waitset = self._prepare()
             timeout_ns = self._timeout_ns(timeout_sec)
             if timeout_ns > 0:
-                waitset.wait(timeout_ns)
+                triggered = waitset.wait(timeout_ns)
         finally:
             self._waiting = False
         self._guard.set(False)
@@ -104,7 +110,7 @@ class SingleThreadedExecutor:
             return
         if not self._context.ok():
             raise ExternalShutdownException()
-        self._run_ready()
+        self._run_ready(triggered)
 
     def spin_until_future_complete(self, future: Any, timeout_sec: float | None = None) -> None:
         """Spin until ``future.done()`` (a callable attribute) or the timeout."""
@@ -122,8 +128,14 @@ class SingleThreadedExecutor:
             self._waitset = WaitSet(participant)
             self._guard = self._context.new_waker()
             self._waitset.attach(self._guard)
-        wanted = {id(item.condition): item.condition for node in self.get_nodes()
-                  for item in (*node.subscriptions, *getattr(node, 'services', ()))}
+        if not self._dirty:
+            return self._waitset
+        self._dirty = False  # before gathering: a change meanwhile marks it again
+        nodes = self.get_nodes()
+        self._ready_items = [item for node in nodes for item in node.subscriptions]
+        self._ready_items += [item for node in nodes for item in getattr(node, 'services', ())]
+        self._timers = [timer for node in nodes for timer in node.timers]
+        wanted = {id(item.condition): item.condition for item in self._ready_items}
         for key in self._attached - set(wanted):
             for entity in list(self._waitset.get_entities()):
                 if id(entity) == key:
@@ -136,23 +148,34 @@ class SingleThreadedExecutor:
 
     def _timeout_ns(self, timeout_sec: float | None) -> int:
         limit = _FOREVER_NS if timeout_sec is None or timeout_sec < 0 else int(timeout_sec * 1e9)
-        for node in self.get_nodes():
-            for timer in node.timers:
-                left = timer.time_until_next_call()
-                if left is None:
-                    continue
-                sim = timer.clock.clock_type == ClockType.ROS_TIME and getattr(
-                    timer.clock, 'ros_time_is_active', False)
-                limit = min(limit, _SIM_TIME_POLL_NS if sim else max(left, 0))
+        for timer in self._timers:
+            left = timer.time_until_next_call()
+            if left is None:
+                continue
+            sim = timer.clock.clock_type == ClockType.ROS_TIME and getattr(
+                timer.clock, 'ros_time_is_active', False)
+            limit = min(limit, _SIM_TIME_POLL_NS if sim else max(left, 0))
         return limit
 
-    def _run_ready(self) -> None:
-        for node in self.get_nodes():
-            for item in (*node.subscriptions, *getattr(node, 'services', ())):
-                if not item.condition.is_triggered():  # no unread sample: skip the take
-                    continue
-                for msg in item.take():
-                    item.callback(msg)
-            for timer in list(node.timers):
-                if timer.is_ready():
-                    timer.call()
+    def _run_ready(self, triggered: int | None) -> None:
+        """Serve triggered subscriptions and services, then due timers.
+
+        ``triggered`` is the wait set's count (the guard included), or None to look at all: once
+        that many have been served the rest cannot have been triggered at the wait.
+        """
+        left = len(self._ready_items) if triggered is None else triggered
+        for item in self._ready_items:
+            if left <= 0:
+                break
+            if not item.condition.is_triggered():  # no unread sample: skip the take
+                continue
+            left -= 1
+            for msg in item.take():
+                item.callback(msg)
+            if self._dirty:  # a callback changed the entities: the next spin serves the rest
+                return
+        for timer in self._timers:
+            if timer.is_ready():
+                timer.call()
+                if self._dirty:
+                    return

@@ -1,12 +1,21 @@
 """
 Process-to-process JointState ping-pong: our runtime against raw Cyclone DDS, in one run.
 
-    .venv/bin/python bench/dds_latency.py [--count 2000] [--rate 100]
+Three transports: ``ours`` (worm_common's runtime: nodes, executor, compiled codec), ``raw``
+(cyclonedds' Python API: IdlStruct write, WaitSet, take, what a cyclonedds user writes) and
+``bytes`` (the same DDS entities with pre-serialised bytes: the transport's floor with no Python
+(de)serialisation in the timed path).
 
-For each transport a pong process echoes every JointState it receives; the ping side measures
-round trips at a fixed rate (default 100 Hz) and as fast as possible (one message in flight), and
-prints p50/p99 round-trip times, messages per second and the ratio ours / raw. Loopback only, in
-a private domain.
+    .venv/bin/python bench/dds_latency.py [--count 2000] [--rate 100] [--rounds 4]
+
+For each transport a pong process echoes every JointState it receives, with its header stamp
+set to the moment it received it; the ping side measures round trips at a fixed rate (default
+100 Hz) and as fast as possible (one message in flight). Both processes read the same
+CLOCK_MONOTONIC, so the one-way latency (ping's publish to pong's callback) is measured, not
+halved from the round trip. Raw and ours alternate in ``--rounds`` rounds (fresh processes each)
+so that drift of the machine's state falls on both alike. Prints p50/p99 of round trip and
+one-way latency, messages per second and the ratios ours / raw. Loopback only, in a private
+domain.
 """
 
 from __future__ import annotations
@@ -15,11 +24,13 @@ import argparse
 import json
 import os
 import statistics
+import struct
 import subprocess
 import sys
 import time
 from typing import Any, Callable
 
+from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
@@ -35,12 +46,25 @@ ENV = {
                        '</Discovery></Domain></CycloneDDS>'),
 }
 NAMES = [f'joint_{i}' for i in range(1, 6)]
+_ANY = SampleState.Any | ViewState.Any | InstanceState.Any
+#: header.stamp (int32 sec, uint32 nanosec) right after the 4-byte CDR header.
+_STAMP = struct.Struct('<iI')
+KINDS = ('raw', 'ours', 'bytes')
 
 
 def _msg(seq: int) -> Any:
     from worm_common import messages
     return messages.JointState(name=list(NAMES), position=[float(seq)] * 5,
                                velocity=[0.0] * 5, effort=[])
+
+
+def _now_stamp(stamp: Any) -> None:
+    """Set a builtin_interfaces/Time in place to CLOCK_MONOTONIC now (shared by processes)."""
+    stamp.sec, stamp.nanosec = divmod(time.monotonic_ns(), 10**9)
+
+
+def _stamp_ns(stamp: Any) -> int:
+    return int(stamp.sec) * 10**9 + int(stamp.nanosec)
 
 
 # Raw Cyclone DDS ---------------------------------------------------------------------------
@@ -69,21 +93,56 @@ def raw_pong() -> None:
         waitset.wait(10**9)
         for sample in reader.take(N=64):
             if sample.sample_info.valid_data:
+                _now_stamp(sample.header.stamp)
                 writer.write(sample)
 
 
-def raw_ping(schedule: list[float]) -> list[float]:
+def raw_ping(schedule: list[float]) -> list[tuple[float, float]]:
     _dp, writer, reader, waitset = _raw_endpoints('rt/ping', 'rt/pong')
     _wait_matched(lambda: len(writer.get_matched_subscriptions()) and
                   len(reader.get_matched_publications()))
 
-    def once(seq: int) -> None:
+    def once(seq: int) -> tuple[int, int]:
+        sent = time.monotonic_ns()
         writer.write(_msg(seq))
         while True:
             waitset.wait(10**9)
             for sample in reader.take(N=64):
                 if sample.sample_info.valid_data and int(sample.position[0]) == seq:
-                    return
+                    return sent, _stamp_ns(sample.header.stamp)
+    return _run(schedule, once)
+
+
+# Cyclone DDS with pre-serialised bytes: the transport without Python (de)serialisation ------
+def bytes_pong() -> None:
+    _dp, writer, reader, waitset = _raw_endpoints('rt/pong', 'rt/ping')
+    print('ready', flush=True)
+    while True:
+        waitset.wait(10**9)
+        for data, info in ddspy_take(reader._ref, _ANY, 64):
+            if info.valid_data:
+                reply = bytearray(data)
+                _STAMP.pack_into(reply, 4, *divmod(time.monotonic_ns(), 10**9))
+                ddspy_write(writer._ref, bytes(reply))
+
+
+def bytes_ping(schedule: list[float]) -> list[tuple[float, float]]:
+    from worm_common.dds.cdr import codec
+    _dp, writer, reader, waitset = _raw_endpoints('rt/ping', 'rt/pong')
+    _wait_matched(lambda: len(writer.get_matched_subscriptions()) and
+                  len(reader.get_matched_publications()))
+    serialize = codec(type(_msg(0))).serialize
+
+    def once(seq: int) -> tuple[int, int]:
+        request = serialize(_msg(seq))  # before the clock starts: no serialisation measured
+        sent = time.monotonic_ns()
+        ddspy_write(writer._ref, request)
+        while True:
+            waitset.wait(10**9)
+            for data, info in ddspy_take(reader._ref, _ANY, 64):
+                if info.valid_data and data[12:] == request[12:]:
+                    sec, nsec = _STAMP.unpack_from(data, 4)
+                    return sent, int(sec) * 10**9 + int(nsec)
     return _run(schedule, once)
 
 
@@ -93,27 +152,34 @@ def ours_pong() -> None:
     ros.init(args=[])
     node = ros.Node('pong')
     pub = node.create_publisher(messages.JointState, 'pong', 10)
-    node.create_subscription(messages.JointState, 'ping', pub.publish, 10)
+
+    def echo(msg: Any) -> None:
+        _now_stamp(msg.header.stamp)
+        pub.publish(msg)
+    node.create_subscription(messages.JointState, 'ping', echo, 10)
     print('ready', flush=True)
     ros.spin(node)
 
 
-def ours_ping(schedule: list[float]) -> list[float]:
+def ours_ping(schedule: list[float]) -> list[tuple[float, float]]:
     from worm_common import messages, ros
     ros.init(args=[])
     node = ros.Node('ping')
     pub = node.create_publisher(messages.JointState, 'ping', 10)
-    got: list[int] = []
-    node.create_subscription(messages.JointState, 'pong',
-                             lambda m: got.append(int(m.position[0])), 10)
+    got: list[tuple[int, int]] = []
+    node.create_subscription(
+        messages.JointState, 'pong',
+        lambda m: got.append((int(m.position[0]), _stamp_ns(m.header.stamp))), 10)
     executor = ros.SingleThreadedExecutor()
     executor.add_node(node)
     _wait_matched(lambda: pub.get_subscription_count() and node.count_publishers('pong'))
 
-    def once(seq: int) -> None:
+    def once(seq: int) -> tuple[int, int]:
+        sent = time.monotonic_ns()
         pub.publish(_msg(seq))
-        while not got or got[-1] != seq:
+        while not got or got[-1][0] != seq:
             executor.spin_once(timeout_sec=1.0)
+        return sent, got[-1][1]
     return _run(schedule, once)
 
 
@@ -126,22 +192,24 @@ def _wait_matched(check: Callable[[], Any], timeout: float = 10.0) -> None:
         time.sleep(0.01)
 
 
-def _run(schedule: list[float], once: Callable[[int], None]) -> list[float]:
+def _run(schedule: list[float],
+         once: Callable[[int], tuple[int, int]]) -> list[tuple[float, float]]:
+    """(round trip, one-way) [s] per send; ``once`` returns its send time and the pong's [ns]."""
     for seq in range(50):  # warm-up
         once(10**6 + seq)
-    rtts = []
+    out = []
     start = time.perf_counter()
     for seq, at in enumerate(schedule):
         delay = start + at - time.perf_counter()
         if delay > 0:
             time.sleep(delay)
-        t0 = time.perf_counter()
-        once(seq)
-        rtts.append(time.perf_counter() - t0)
-    return rtts
+        sent, pong_at = once(seq)
+        out.append(((time.monotonic_ns() - sent) * 1e-9, (pong_at - sent) * 1e-9))
+    return out
 
 
-def _measure(kind: str, schedule: list[float]) -> dict[str, float]:
+def _round(kind: str, schedule: list[float]) -> list[tuple[float, float]]:
+    """One round: a fresh pong and ping process of ``kind``; the ping's samples."""
     env = dict(os.environ, **ENV)
     pong = subprocess.Popen([sys.executable, __file__, '--role', f'{kind}-pong'], env=env,
                             stdout=subprocess.PIPE, text=True)
@@ -154,46 +222,65 @@ def _measure(kind: str, schedule: list[float]) -> dict[str, float]:
              json.dumps(schedule)], env=env, capture_output=True, text=True, timeout=600)
         if child.returncode:
             raise SystemExit(child.stderr)
-        rtts = json.loads(child.stdout.strip().splitlines()[-1])
+        return [tuple(x) for x in json.loads(child.stdout.strip().splitlines()[-1])]
     finally:
         pong.terminate()
         pong.wait(10)
-    ms = sorted(r * 1e3 for r in rtts)
-    span = schedule[-1] if schedule[-1] > 0 else sum(rtts)
-    return {'p50_ms': statistics.median(ms), 'p99_ms': ms[int(0.99 * (len(ms) - 1))],
-            'msgs_per_s': len(rtts) / span}
+
+
+def _stats(samples: list[tuple[float, float]], span: float) -> dict[str, float]:
+    rtt = sorted(s[0] * 1e3 for s in samples)
+    one = sorted(s[1] * 1e3 for s in samples)
+    p99 = int(0.99 * (len(rtt) - 1))
+    return {'p50_rtt': statistics.median(rtt), 'p99_rtt': rtt[p99],
+            'p50_one': statistics.median(one), 'p99_one': one[p99],
+            'msgs_per_s': len(samples) / (span if span > 0 else sum(s[0] for s in samples))}
+
+
+def _print(rows: dict[tuple[str, str], dict[str, float]], count: int, rounds: int) -> None:
+    print(f'JointState (5 joints) between two processes, {count} samples per transport and '
+          f"load in {rounds} rounds of rotating order; one-way = send to the pong's receipt")
+    print('| load | transport | p50 RTT | p99 RTT | p50 one-way | p99 one-way | msgs/s |')
+    print('|---|---|---|---|---|---|---|')
+    for (label, kind), r in rows.items():
+        print(f'| {label} | {kind} | {r["p50_rtt"]:.3f} ms | {r["p99_rtt"]:.3f} ms | '
+              f'{r["p50_one"]:.3f} ms | {r["p99_one"]:.3f} ms | {r["msgs_per_s"]:.0f} |')
+    for label in dict.fromkeys(k[0] for k in rows):
+        ours, raw = rows[(label, 'ours')], rows[(label, 'raw')]
+        print(f'ours / raw at {label}: p50 RTT {ours["p50_rtt"] / raw["p50_rtt"]:.2f}x, '
+              f'p50 one-way {ours["p50_one"] / raw["p50_one"]:.2f}x, '
+              f'p99 one-way {ours["p99_one"] / raw["p99_one"]:.2f}x')
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--count', type=int, default=2000)
+    parser.add_argument('--count', type=int, default=2000, help='samples per transport and load')
     parser.add_argument('--rate', type=float, default=100.0)
+    parser.add_argument('--rounds', type=int, default=4, help='alternating rounds to split into')
     parser.add_argument('--role', help=argparse.SUPPRESS)
     parser.add_argument('--schedule', help=argparse.SUPPRESS)
     args = parser.parse_args()
-    roles = {'raw-pong': raw_pong, 'ours-pong': ours_pong}
-    if args.role in roles:
-        roles[args.role]()
+    pongs = {'raw-pong': raw_pong, 'ours-pong': ours_pong, 'bytes-pong': bytes_pong}
+    pings = {'raw-ping': raw_ping, 'ours-ping': ours_ping, 'bytes-ping': bytes_ping}
+    if args.role in pongs:
+        pongs[args.role]()
         return
-    if args.role in ('raw-ping', 'ours-ping'):
-        fn = raw_ping if args.role == 'raw-ping' else ours_ping
-        print(json.dumps(fn(json.loads(args.schedule))))
+    if args.role in pings:
+        print(json.dumps(pings[args.role](json.loads(args.schedule))))
         return
-    paced = [i / args.rate for i in range(args.count)]
-    flat = [0.0] * args.count
+    per_round = max(1, args.count // max(1, args.rounds))
+    paced = [i / args.rate for i in range(per_round)]
     rows = {}
-    for label, schedule in ((f'{args.rate:g} Hz', paced), ('as fast as possible', flat)):
-        for kind in ('raw', 'ours'):
-            rows[(label, kind)] = _measure(kind, schedule)
-    print(f'JointState (5 joints) round trip between processes, {args.count} samples each')
-    print('| load | transport | p50 RTT | p99 RTT | msgs/s |')
-    print('|---|---|---|---|---|')
-    for (label, kind), r in rows.items():
-        print(f'| {label} | {kind} | {r["p50_ms"]:.3f} ms | {r["p99_ms"]:.3f} ms | '
-              f'{r["msgs_per_s"]:.0f} |')
-    for label in dict.fromkeys(k[0] for k in rows):
-        ratio = rows[(label, 'ours')]['p50_ms'] / rows[(label, 'raw')]['p50_ms']
-        print(f'ours / raw p50 at {label}: {ratio:.2f}x')
+    for label, schedule in ((f'{args.rate:g} Hz', paced), ('as fast as possible',
+                                                          [0.0] * per_round)):
+        pooled: dict[str, list[tuple[float, float]]] = {kind: [] for kind in KINDS}
+        for n in range(args.rounds):
+            for kind in KINDS[n % 3:] + KINDS[:n % 3]:  # rotate the order round by round
+                pooled[kind] += _round(kind, schedule)
+        span = schedule[-1] * args.rounds
+        for kind, samples in pooled.items():
+            rows[(label, kind)] = _stats(samples, span)
+    _print(rows, per_round * args.rounds, args.rounds)
 
 
 if __name__ == '__main__':

@@ -9,6 +9,11 @@ a serial port. Options: ``echo`` (a one-wire adapter: the host hears its own byt
 be changed at run time. :meth:`VirtualBus.unplug` / :meth:`VirtualBus.replug` close the pty and
 bring up a new one at the same path, as an unplugged and replugged USB adapter does; from another
 process, SIGUSR1 and SIGUSR2 do the same (see :func:`install_signal_handlers`).
+
+The wire model works on absolute times: one busy-until time for the half-duplex wire, a request's
+bytes starting when the server sees them or when the wire frees, whichever is later, so lateness
+never accumulates over back-to-back frames. A reply is written by sleeping until 0.5 ms before its
+time and polling for the rest (a few microseconds late instead of ~0.1 ms).
 """
 
 from __future__ import annotations
@@ -33,7 +38,9 @@ from worm_driver.virtual.model import VirtualServo
 
 __all__ = ['VirtualBus', 'install_signal_handlers']
 
-_SPIN = 0.001  # with wire timing, wait the last millisecond before a scheduled write by spinning
+#: A write due within this is waited for by polling, not sleeping (select() oversleeps by
+#: up to ~0.3 ms on a loaded VM, and time.sleep(0) takes ~0.1 ms).
+_SPIN = 0.0005
 
 
 def _home_positions() -> dict[int, int]:
@@ -183,32 +190,31 @@ class VirtualBus:
                     self._open_pty()
                     self.replugs += 1
             fds = [self._wake_r] + ([self._master] if self._master is not None else [])
-            ready, _, _ = select.select(fds, [], [], self._select_timeout())
+            timeout = self._select_timeout()
+            if not timeout:
+                os.sched_yield()  # polling: let the other threads and processes run
+            ready, _, _ = select.select(fds, [], [], timeout)
+            now = self.clock()
             if self._wake_r in ready:
                 os.read(self._wake_r, 512)
             if self._master is not None and self._master in ready:
-                self._receive()
+                self._receive(now)
             self._write_due()
 
     def _select_timeout(self) -> float:
+        """Sleep until shortly before the next write is due, then poll until it is."""
         if not self._pending:
             return 0.1
-        wait = self._pending[0][0] - self.clock()
-        if wait < _SPIN:
-            while self._pending[0][0] > self.clock():
-                time.sleep(0)  # spin, but let other threads have the GIL
-            return 0.0
-        return min(wait - _SPIN, 0.1)
+        due = self._pending[0][0] - self.clock()
+        return 0.0 if due <= _SPIN else min(due - _SPIN, 0.1)
 
-    def _receive(self) -> None:
+    def _receive(self, now: float) -> None:
+        """Take the bytes the host wrote, seen at ``now``; schedule the replies."""
         assert self._master is not None
         try:
             data = os.read(self._master, 4096)
-        except (BlockingIOError, InterruptedError):
+        except OSError:  # BlockingIOError, InterruptedError, or the pty went away
             return
-        except OSError:
-            return
-        now = self.clock()
         start = max(now, self._wire_free) if self.wire_timing else now
         bt = self.byte_time if self.wire_timing else 0.0
         self._wire_free = start + len(data) * bt

@@ -2,8 +2,9 @@
 One LX-16A bus over an injected transport: request/response under a lock, echo handling, retries.
 
 The transport is a pyserial port or anything with ``read(n)``, ``write(data)``, a ``timeout``
-attribute and, optionally, ``reset_input_buffer()`` and ``close()``. Each transaction flushes the
-input, writes the request and, for reads, waits for the matching reply; an attempt is bounded by
+attribute and, optionally, ``reset_input_buffer()`` and ``close()``. Each read flushes the input,
+writes the request and waits for the matching reply (a write reads nothing, so it flushes only
+when it must wait for its echo: the next read flushes anyway); an attempt is bounded by
 twice its timeout and the number of attempts by ``retries + 1``. Echo handling: ``off`` (the
 Hiwonder USB board), ``on`` (one-wire adapters: the host hears its own request before the reply,
 and writes wait for their echo) or ``auto`` (a received frame byte-identical to a request just sent
@@ -146,7 +147,7 @@ class Bus:
         """Send a command that gets no reply (a write, or anything to the broadcast ID)."""
         request = encode_frame(servo_id, command, pack_params(command, values))
         with self._lock:
-            self._flush()
+            self._flush_for_echo()
             self._send(request)
             self.counters.writes += 1
             if self.settings.echo is EchoMode.ON:
@@ -156,7 +157,7 @@ class Bus:
         """Send several no-reply commands ``(id, command, values)`` back to back in one write."""
         frames = [encode_frame(i, c, pack_params(c, v)) for i, c, v in commands]
         with self._lock:
-            self._flush()
+            self._flush_for_echo()
             self._sent.extend(frames)
             self._send(b''.join(frames))
             self.counters.writes += len(frames)
@@ -296,6 +297,11 @@ class Bus:
                 return
             self.counters.unexpected += 1
         self.counters.missing_echoes += 1
+
+    def _flush_for_echo(self) -> None:
+        """Before a write: only a write that waits for its echo reads, so only it flushes."""
+        if self.settings.echo is EchoMode.ON:
+            self._flush()
 
     def _flush(self) -> None:
         self._reader.reset()

@@ -62,13 +62,15 @@ def test_servo_states_report_unknown_values_and_faults() -> None:
     config = DriverConfig()
     ok = ServoStatus(1, 'joint_1', position=508, temperature=30.0, voltage=7.4, loaded=True,
                      last_reply=9.9)
-    gone = ServoStatus(2, 'joint_2', consecutive_failures=3, failures=4, missing=True)
+    gone = ServoStatus(2, 'joint_2', consecutive_failures=3, failures=4, timeouts=7,
+                       bad_replies=2, missing=True)
     msg = servo_states_msg([ok, gone], config.mapping(), config.health_limits(), 10.0, 5)
     first, second = msg.servos
     assert (first.id, first.position_units, first.temperature, first.loaded) == (1, 508, 30, True)
     assert first.position == pytest.approx(10 * math.radians(0.24))
     assert (first.responding, first.fault, first.mode) == (True, '', 0)
-    assert (second.position_units, second.temperature, second.timeouts) == (0, 0, 4)
+    assert (second.position_units, second.temperature) == (0, 0)
+    assert (first.timeouts, first.bad_replies, second.timeouts, second.bad_replies) == (0, 0, 7, 2)
     assert math.isnan(second.position) and math.isnan(second.voltage)
     assert not second.responding and 'not answering' in second.fault
 

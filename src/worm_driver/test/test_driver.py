@@ -214,6 +214,27 @@ def test_bus_errors_never_escape_update(rig):
     assert driver.diagnostics()[0].level in (Level.OK, Level.WARN)
 
 
+def test_failed_attempts_are_counted_per_servo_as_timeouts_or_bad_replies(rig):
+    from worm_driver.virtual import Faults
+    driver, vbus = rig(vbus_kwargs={'faults': Faults(corrupt=1.0, missing={3})})
+    driver.update()  # every reply corrupt, servo 3 silent; retries=1: two attempts a read
+    for s in driver.statuses():
+        assert s.failures > 0 and s.timeouts + s.bad_replies == 2 * s.failures, s
+        assert (s.timeouts > 0, s.bad_replies > 0) == ((True, False) if s.servo_id == 3
+                                                        else (False, True)), s
+    vbus.faults.missing.clear()
+    vbus.faults.corrupt = 0.5
+    before = driver.statuses()
+    for _ in range(10):
+        driver.update()
+    failures, bad, timeouts = (
+        sum(getattr(a, f) - getattr(b, f) for a, b in zip(driver.statuses(), before,
+                                                          strict=True))
+        for f in ('failures', 'bad_replies', 'timeouts'))
+    # A read that a retry saved still counts its bad reply: more than two per failed read.
+    assert bad > 2 * failures and timeouts == 0
+
+
 def test_health_is_ok_for_a_quiet_bus_and_stale_before_any_reply(rig):
     driver, _ = rig()
     assert all(h.level is Level.STALE for h in driver.diagnostics()[1:])

@@ -142,6 +142,9 @@ class Bus:
         self._reader = FrameReader(kind)
         self._sent: deque[bytes] = deque(maxlen=16)
         self._timeout_set: float | None = None
+        #: The errors of the failed attempts of the last :meth:`transact` (empty if its first
+        #: attempt succeeded), so a caller can tell timeouts from bad replies per servo.
+        self.last_failures: tuple[BusError, ...] = ()
 
     def write(self, servo_id: int, command: Command, *values: int) -> None:
         """Send a command that gets no reply (a write, or anything to the broadcast ID)."""
@@ -182,6 +185,7 @@ class Bus:
         retries = self.settings.retries if retries is None else retries
         errors: list[BusError] = []
         with self._lock:
+            self.last_failures = ()
             for attempt in range(retries + 1):
                 if attempt:
                     self.counters.retries += 1
@@ -189,6 +193,7 @@ class Bus:
                     return self._attempt(request, servo_id, command, timeout)
                 except (BusTimeoutError, CorruptReplyError, UnexpectedReplyError) as err:
                     errors.append(err)
+                    self.last_failures = tuple(errors)
         if all(type(e) is ServoNotFoundError for e in errors):
             self.counters.not_found += 1
             raise ServoNotFoundError(

@@ -170,8 +170,9 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
     """
     worm_msgs/ServoStates from the core's status snapshots; unknown values are 0 (NaN for floats).
 
-    ``timeouts`` counts every failed read of the servo (the core does not split them by cause)
-    and ``bad_replies`` is 0; ``mode`` is always MODE_SERVO (the driver never selects motor mode).
+    ``timeouts`` counts the attempts (retries included) that got no reply or an incomplete one,
+    ``bad_replies`` those that got corrupt frames or frames from another ID or command;
+    ``mode`` is always MODE_SERVO (the driver never selects motor mode).
     """
     messages = _messages()
     servo = messages.ServoState
@@ -188,7 +189,7 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
             loaded=bool(s.loaded), mode=servo.MODE_SERVO,
             responding=s.last_reply is not None and not s.missing
             and s.consecutive_failures == 0,
-            timeouts=s.failures, bad_replies=0, fault=_fault(s, limits, now)))
+            timeouts=s.timeouts, bad_replies=s.bad_replies, fault=_fault(s, limits, now)))
     msg = messages.ServoStates(servos=out)
     _stamp(msg, stamp_ns)
     return msg

@@ -20,7 +20,7 @@ import time
 from worm_driver.bus import Bus, Transport
 from worm_driver.config import DriverConfig, MoveTimePolicy, SafeAction
 from worm_driver.driver_types import DriverState, DriverUpdate, JointStateSample, open_serial
-from worm_driver.errors import BusError, CommandError, DriverError, PortError
+from worm_driver.errors import BusError, BusTimeoutError, CommandError, DriverError, PortError
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
 from worm_driver.protocol import BROADCAST_ID, Command, millivolts_to_volts
 from worm_driver.servo import Servo, stop_all
@@ -268,19 +268,31 @@ class BusDriver:
         status = self._status[sid]
         if status.missing and now < self._next_try[sid]:
             return None
-        assert self._bus is not None
+        bus = self._bus
+        assert bus is not None
         try:
-            value = self._bus.read(sid, command, retries=0 if status.missing else None)[0]
+            value = bus.read(sid, command, retries=0 if status.missing else None)[0]
         except PortError:
             raise
         except BusError as err:
+            self._count_attempts(sid, bus.last_failures)
             self._failed(sid, err, now)
             return None
+        self._count_attempts(sid, bus.last_failures)
         if status.missing:
             self._event(Level.OK, f'bus: servo {sid} ({status.joint}) answers again')
         self._status[sid] = replace(self._status[sid], last_reply=self._clock(),
                                     consecutive_failures=0, missing=False)
         return value
+
+    def _count_attempts(self, sid: int, failures: tuple[BusError, ...]) -> None:
+        """Failed attempts of one read, by cause: no (complete) reply, or bad replies."""
+        if not failures:
+            return
+        timeouts = sum(isinstance(e, BusTimeoutError) for e in failures)
+        s = self._status[sid]
+        self._status[sid] = replace(s, timeouts=s.timeouts + timeouts,
+                                    bad_replies=s.bad_replies + len(failures) - timeouts)
 
     def _failed(self, sid: int, err: BusError, now: float) -> None:
         s = self._status[sid]

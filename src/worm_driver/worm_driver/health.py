@@ -65,7 +65,13 @@ class ServoStatus:
     #: Clock time of the last telemetry (temperature, voltage, load) read.
     last_telemetry: float | None = None
     consecutive_failures: int = 0
+    #: Failed reads (every attempt failed).
     failures: int = 0
+    #: Attempts that got no reply or an incomplete one.
+    timeouts: int = 0
+    #: Attempts that got bad frames (checksum, framing, stray bytes) or frames from another ID or
+    #: command, and no valid reply.
+    bad_replies: int = 0
     missing: bool = False
     #: Unloaded by the driver for a temperature or voltage fault.
     safe: bool = False
@@ -98,7 +104,7 @@ def servo_health(status: ServoStatus, limits: HealthLimits, now: float) -> Healt
     """Level by thresholds: missing or out-of-range ERROR, near limits WARN, old data STALE."""
     values = tuple((k, _fmt(getattr(status, k))) for k in (
         'position', 'temperature', 'voltage', 'loaded', 'consecutive_failures', 'failures',
-        'missing', 'safe', 'last_error'))
+        'timeouts', 'bad_replies', 'missing', 'safe', 'last_error'))
     name = f'bus: servo {status.servo_id} ({status.joint})'
     problems: list[tuple[Level, str]] = []
     if status.missing:

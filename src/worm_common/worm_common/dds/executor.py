@@ -38,6 +38,7 @@ class SingleThreadedExecutor:
         self._waitset: WaitSet | None = None
         self._attached: set[int] = set()
         self._guard: Any = None
+        self._guard_raised = False
         self._waiting = False
         #: Set by wake(): the entities to wait on must be gathered again.
         self._dirty = True
@@ -76,12 +77,14 @@ class SingleThreadedExecutor:
         """Interrupt a wait under way so that entity changes are picked up."""
         self._dirty = True
         if self._waiting and self._guard is not None:
+            self._guard_raised = True
             self._guard.set(True)
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         """Stop spinning and forget the nodes."""
         self._is_shutdown = True
         if self._guard is not None:
+            self._guard_raised = True
             self._guard.set(True)
         with self._lock:
             nodes, self._nodes = self._nodes, []
@@ -105,7 +108,9 @@ class SingleThreadedExecutor:
                 triggered = waitset.wait(timeout_ns)
         finally:
             self._waiting = False
-        self._guard.set(False)
+        if self._guard_raised:  # only a wake() raises it: no DDS call on the common path
+            self._guard_raised = False
+            self._guard.set(False)
         if self._is_shutdown:
             return
         if not self._context.ok():

@@ -298,3 +298,19 @@ def test_idle_planner_rebuilds_for_valid_joint_names_only(make_node) -> None:
     assert node.set_parameters([ros.Parameter('joint_names', value=names)])[0].successful
     assert node.set_parameters([ros.Parameter('trajectory', value='septic')])[0].reason == (
         "trajectory 'septic' must be one of cubic, quintic")
+    assert node.set_parameters([ros.Parameter('transition', value='wavy')])[0].reason == (
+        "transition 'wavy' must be one of joint, anchored")
+    assert node.set_parameters([ros.Parameter('transition', value='anchored')])[0].successful
+
+
+def test_transition_parameter_selects_the_planned_joint_paths(make_node) -> None:
+    from worm_common import ros
+    from worm_gait.planner_node import make_planner, PlannerNodeConfig
+    from worm_gait.planner_types import Action, GaitRequest
+    big = GaitRequest(Action.START, 0.15, 1.0, 1, 1, 0.0)  # anchored shift needs joint_3 −98.5°
+    assert make_planner(PlannerNodeConfig()).command(big).accepted
+    refused = make_planner(PlannerNodeConfig(transition='anchored')).command(big)
+    assert not refused.accepted and 'no footprint-keeping path' in refused.reason
+    node = make_node('transition:=anchored')
+    assert node.get_parameter('transition').value == 'anchored'
+    assert node.set_parameters([ros.Parameter('transition', value='joint')])[0].successful

@@ -6,6 +6,7 @@
     status_rate: 5.0        # periodic gait/status rate [Hz]; also sent on every change
     # joint_names: [...]   # default: worm_common.robot (joint_1 at the head ... joint_N)
     trajectory: cubic       # cubic (thesis eq. 4.49) or quintic
+    transition: joint       # joint (thesis: uniform) or anchored (docs/gait.md)
     stop_time: 1.0          # least duration of a return home [s]
     # Start-up gait (read-only; at run time send worm_msgs/GaitCommand on gait/command).
     start: false

@@ -11,10 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+import numpy as np
+
 from worm_common.robot import default_robot, RobotParameters
 from worm_gait.gaits import cycle_poses, Direction, KeyPose, phase_names
 from worm_gait.ik import solve_step
-from worm_gait.trajectory import Profile, Trajectory
+from worm_gait.trajectory import Phase, Profile, Segment, Trajectory
+from worm_gait.transitions import shift_phase, Transition, unroll_phase
 
 
 __all__ = ['CyclePlan', 'SpeedCheck', 'check_speed', 'min_phase_time', 'plan_cycle']
@@ -73,7 +76,8 @@ class CyclePlan:
 
 def plan_cycle(eta: float, phase_time: float, robot: RobotParameters | None = None,
                direction: Direction | int = Direction.HEAD_FORWARD,
-               profile: Profile = Profile.CUBIC) -> CyclePlan:
+               profile: Profile = Profile.CUBIC,
+               transition: Transition | int = Transition.JOINT) -> CyclePlan:
     """Plan one cycle of step ``eta`` [m], ``phase_time`` [s] per transition, or refuse."""
     robot = robot or default_robot()
     try:
@@ -88,9 +92,36 @@ def plan_cycle(eta: float, phase_time: float, robot: RobotParameters | None = No
         return CyclePlan(eta, phase_time, heading, ik.hump_angle, (), None, False,
                          f'phase time {phase_time} s must be finite and > 0')
     poses = cycle_poses(ik.hump_angle, robot.n_joints, heading)
-    traj = Trajectory.through([p.angles for p in poses], phase_names(poses), phase_time, profile)
+    phases = _phases(poses, phase_time, robot, heading, profile, Transition(transition))
+    if isinstance(phases, str):
+        return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, None, False,
+                         f'step length η = {eta} m: {phases}')
+    traj = Trajectory(phase_names(poses), phases)
     speed = check_speed(traj, robot)
     if not speed.ok:
         return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, None, False,
                          f'step length η = {eta} m: {speed.reason}')
     return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, traj, True)
+
+
+def _phases(poses: tuple[KeyPose, ...], phase_time: float, robot: RobotParameters,
+            heading: Direction, profile: Profile,
+            transition: Transition) -> tuple[Phase, ...] | str:
+    """One phase per pair of key poses (see :mod:`worm_gait.transitions`), or why not."""
+    angles = [np.array(p.angles) for p in poses]
+    uniform = [Segment.between(a, b, phase_time, profile)
+               for a, b in zip(angles, angles[1:], strict=False)]
+    if transition is Transition.JOINT:
+        return tuple(uniform)
+    phases: list[Phase] = [uniform[0]]
+    for a, b in zip(angles[1:-2], angles[2:-1], strict=True):
+        shift = shift_phase(a, b, phase_time, robot.pitch, robot.limits(), profile)
+        if isinstance(shift, str):
+            return shift
+        phases.append(shift)
+    hump = [int(j) for j in np.flatnonzero(angles[-2])]
+    pairs = [hump[0:2], hump[2:4]]
+    if heading is Direction.TAIL_FORWARD:
+        pairs = [pair[::-1] for pair in pairs[::-1]]
+    phases.append(unroll_phase(angles[-2], phase_time, pairs, profile))
+    return tuple(phases)

@@ -31,7 +31,8 @@ from worm_gait.planner_types import (
     PlannerStatus,
     Setpoint,
 )
-from worm_gait.trajectory import Profile, Segment, Trajectory
+from worm_gait.trajectory import Piecewise, Profile, Segment, Trajectory
+from worm_gait.transitions import Transition
 
 
 __all__ = ['GaitPlanner']
@@ -54,7 +55,7 @@ class _Gait:
 
 @dataclass
 class _Motion:
-    segment: Segment
+    segment: Segment | Piecewise
     name: str
     kind: _Kind
     index: int = 0
@@ -65,12 +66,14 @@ class GaitPlanner:
     """Pure gait planner; see the module docstring for its rules."""
 
     def __init__(self, robot: RobotParameters | None = None,
-                 profile: Profile = Profile.CUBIC, stop_time: float = 1.0) -> None:
+                 profile: Profile = Profile.CUBIC, stop_time: float = 1.0,
+                 transition: Transition = Transition.JOINT) -> None:
         """Plan for ``robot``; ``stop_time`` [s] is the least time of a return home."""
         if not (math.isfinite(stop_time) and stop_time > 0):
             raise GaitParameterError(f'stop_time {stop_time} s must be finite and > 0')
         self._robot = robot or default_robot()
         self._profile = Profile(profile)
+        self._transition = Transition(transition)
         self._stop_time = stop_time
         n = self._robot.n_joints
         self._q, self._qd, self._qdd = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -129,7 +132,7 @@ class GaitPlanner:
         if not (math.isfinite(req.stop_distance) and req.stop_distance >= 0):
             return f'stop distance {req.stop_distance} m must be finite and ≥ 0 (0 = off)'
         plan = plan_cycle(req.step_length, req.phase_time, self._robot,
-                          req.direction or 1, self._profile)
+                          req.direction or 1, self._profile, self._transition)
         if not plan.success or plan.trajectory is None:
             return plan.reason
         if 0 < req.stop_distance and self._range < req.stop_distance:

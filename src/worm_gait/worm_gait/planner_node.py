@@ -22,13 +22,15 @@ from worm_gait.errors import GaitError, GaitParameterError
 from worm_gait.planner import GaitPlanner
 from worm_gait.planner_types import Action, GaitRequest, PlannerState, PlannerStatus
 from worm_gait.trajectory import Profile
+from worm_gait.transitions import Transition
 
 
 __all__ = ['PlannerNode', 'PlannerNodeConfig', 'main', 'make_planner', 'planner_health']
 
 #: Parameters that rebuild the core; they may change only while the planner is IDLE.
-_REBUILD = ('joint_names', 'trajectory', 'stop_time')
+_REBUILD = ('joint_names', 'trajectory', 'transition', 'stop_time')
 _PROFILES = {'cubic': Profile.CUBIC, 'quintic': Profile.QUINTIC}
+_TRANSITIONS = {'joint': Transition.JOINT, 'anchored': Transition.ANCHORED}
 _OK, _WARN, _ERROR = 0, 1, 2
 
 
@@ -40,6 +42,7 @@ class PlannerNodeConfig:
     status_rate: float = 5.0
     joint_names: tuple[str, ...] = default_robot().joint_names
     trajectory: str = 'cubic'
+    transition: str = 'joint'
     stop_time: float = 1.0
     start: bool = False
     step_length: float = 0.02
@@ -61,6 +64,9 @@ class PlannerNodeConfig:
         if self.trajectory not in _PROFILES:
             raise GaitParameterError(
                 f'trajectory {self.trajectory!r} must be one of {", ".join(_PROFILES)}')
+        if self.transition not in _TRANSITIONS:
+            raise GaitParameterError(
+                f'transition {self.transition!r} must be one of {", ".join(_TRANSITIONS)}')
         if not (math.isfinite(self.stop_time) and self.stop_time > 0):
             raise GaitParameterError(f'stop_time {self.stop_time} s must be finite and > 0')
 
@@ -75,6 +81,8 @@ _DESCRIPTIONS = {
     'status_rate': 'periodic gait/status rate [Hz] (it is also sent on every change)',
     'joint_names': 'joint names, head end first (one per joint of the robot); IDLE only',
     'trajectory': 'transition polynomial: cubic (thesis eq. 4.49) or quintic; IDLE only',
+    'transition': 'joint paths between key poses: joint (thesis, uniform) or anchored '
+                  '(footprint-keeping shifts, extension unrolled from the moving end); IDLE only',
     'stop_time': 'least duration of a return home [s]; IDLE only',
     'start': 'start the gait below at start-up (read-only; use gait/command at run time)',
     'step_length': 'start-up gait: step length eta [m] (read-only)',
@@ -88,7 +96,8 @@ _DESCRIPTIONS = {
 def make_planner(config: PlannerNodeConfig) -> GaitPlanner:
     """The core for ``config``; ParameterError if the joint names do not fit the robot."""
     robot = default_robot().with_overrides({'joint_names': list(config.joint_names)})
-    return GaitPlanner(robot, _PROFILES[config.trajectory], config.stop_time)
+    return GaitPlanner(robot, _PROFILES[config.trajectory], config.stop_time,
+                       _TRANSITIONS[config.transition])
 
 
 def planner_health(status: PlannerStatus, error: str = '') -> tuple[int, str, dict[str, str]]:

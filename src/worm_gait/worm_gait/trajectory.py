@@ -4,7 +4,8 @@ Joint trajectories between poses: cubic (thesis eq. 4.49, Craig) and quintic pol
 A :class:`Segment` holds q(t) = Σ_k c_k t^k for every joint on [0, T]. The cubic through (q0, v0)
 and (qf, vf) has c = (q0, v0, 3Δ/T² − (2v0 + vf)/T, −2Δ/T³ + (v0 + vf)/T²), Δ = qf − q0, which
 for v0 = vf = 0 is Craig's a2 = 3Δ/T², a3 = −2Δ/T³. The quintic also matches end accelerations
-(zero by default). A :class:`Trajectory` chains named segments (phases) end to end.
+(zero by default). A :class:`Piecewise` plays segments back to back as one phase, with the
+interface of a segment. A :class:`Trajectory` chains named phases end to end.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from worm_gait.errors import TrajectoryError
 
 
-__all__ = ['Profile', 'Samples', 'Segment', 'Trajectory']
+__all__ = ['Phase', 'Piecewise', 'Profile', 'Samples', 'Segment', 'Trajectory']
 
 FloatArray = NDArray[np.float64]
 
@@ -133,6 +134,54 @@ class Segment:
 
 
 @dataclass(frozen=True)
+class Piecewise:
+    """Segments played back to back as one phase, with a segment's interface."""
+
+    pieces: tuple[Segment, ...]
+
+    def __post_init__(self) -> None:
+        if not self.pieces:
+            raise TrajectoryError('a piecewise phase needs at least one segment')
+
+    @property
+    def duration(self) -> float:
+        """Total duration [s]."""
+        return float(sum(p.duration for p in self.pieces))
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints."""
+        return self.pieces[0].n_joints
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Position, velocity and acceleration at time ``t`` (clamped to [0, T])."""
+        local = min(max(float(t), 0.0), self.duration)
+        for piece in self.pieces[:-1]:
+            if local <= piece.duration:
+                return piece.sample(local)
+            local -= piece.duration
+        return self.pieces[-1].sample(local)
+
+    @property
+    def start(self) -> FloatArray:
+        """Position at t = 0."""
+        return self.pieces[0].start
+
+    @property
+    def end(self) -> FloatArray:
+        """Position at t = T."""
+        return self.pieces[-1].end
+
+    def peak_speed(self) -> tuple[float, int]:
+        """Largest |q̇| over the phase and its joint index (exact per piece)."""
+        return max((p.peak_speed() for p in self.pieces), key=lambda r: r[0])
+
+
+#: One phase of a trajectory: a polynomial segment or a piecewise one.
+Phase = Segment | Piecewise
+
+
+@dataclass(frozen=True)
 class Samples:
     """A trajectory sampled on a time grid: t (K,), q, qd, qdd (K, N) and phase index (K,)."""
 
@@ -148,7 +197,7 @@ class Trajectory:
     """Named segments played end to end; ``names[i]`` is segment i's phase, e.g. 'home->A'."""
 
     names: tuple[str, ...]
-    segments: tuple[Segment, ...]
+    segments: tuple[Phase, ...]
 
     def __post_init__(self) -> None:
         if not self.segments or len(self.names) != len(self.segments):

@@ -31,3 +31,12 @@ def test_sim_verb_regenerates_the_urdf(tmp_path, capsys) -> None:
     args = parser.parse_args(['sim', 'urdf', '--out', str(out)])
     assert args.func(args) == 0
     assert out.read_text().startswith('<?xml')
+
+
+def test_anchored_transitions_make_a_large_step_where_the_thesis_gait_slips() -> None:
+    from worm_gait.transitions import Transition
+    anchored = run_gait(0.10, 'wood', cycles=2, transition=Transition.ANCHORED)
+    assert anchored.success, anchored.reason
+    assert all(abs(d - 0.10) < 1e-3 for d in anchored.head)   # measured -0.14 mm
+    joint = run_gait(0.10, 'wood', cycles=2)
+    assert min(joint.head) < 0.05                               # the tail slips back in B->home

@@ -1,9 +1,10 @@
 """
 The thesis' locomotion experiments in the PyBullet world (Tables 6.1 and 6.2) and the solver study.
 
-A run plays the gait from worm_gait (home → A → B → home, cubic transitions) through the servo
-model at the physics rate and records, at the end of every cycle, the x of the head tip, the
-tail end and the centre of mass. All lengths in m; the tables print cm like the thesis.
+A run plays the gait from worm_gait (home → A → B → home, cubic transitions, joint-uniform as in
+the thesis or anchored, see worm_gait.transitions) through the servo model at the physics rate
+and records, at the end of every cycle, the x of the head tip, the tail end and the centre of
+mass. All lengths in m; the tables print cm like the thesis.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 from worm_common.robot import default_robot, RobotParameters, Surface, SURFACES
 from worm_gait.cycle import plan_cycle
 from worm_gait.gaits import shift_extension
+from worm_gait.transitions import Transition
 from worm_sim.scene import FrictionUse
 from worm_sim.world import PhysicsConfig, World
 
@@ -64,10 +66,10 @@ def kinematic_bound(step: float, pitch: float) -> float:
 def run_gait(step: float, surface: str | float | Surface = 'wood', cycles: int = 5,
              phase_time: float = 1.0, physics: PhysicsConfig | None = None,
              friction: FrictionUse = 'kinetic', robot: RobotParameters | None = None,
-             settle: float = 0.2) -> GaitRun:
+             settle: float = 0.2, transition: Transition = Transition.JOINT) -> GaitRun:
     """Play ``cycles`` head-forward cycles of step ``step`` [m] and measure them."""
     robot = robot or default_robot()
-    plan = plan_cycle(step, phase_time, robot)
+    plan = plan_cycle(step, phase_time, robot, transition=transition)
     if not plan.success or plan.trajectory is None:
         return GaitRun(step, math.nan, (), (), (), 0.0, 0.0, False, plan.reason)
     traj = plan.trajectory
@@ -139,13 +141,16 @@ class SurfaceRow:
 
 
 def surfaces_table(step: float = 0.02, cycles: int = 5, phase_time: float = 1.0,
-                   physics: PhysicsConfig | None = None) -> list[SurfaceRow]:
+                   physics: PhysicsConfig | None = None,
+                   transition: Transition = Transition.JOINT) -> list[SurfaceRow]:
     """Run every Table 6.2 surface with μk and, as the sensitivity band, with μs."""
     robot = default_robot()
     rows = []
     for name, s in SURFACES.items():
-        kin = run_gait(step, name, cycles, phase_time, physics, 'kinetic', robot)
-        sta = run_gait(step, name, cycles, phase_time, physics, 'static', robot)
+        kin = run_gait(step, name, cycles, phase_time, physics, 'kinetic', robot,
+                       transition=transition)
+        sta = run_gait(step, name, cycles, phase_time, physics, 'static', robot,
+                       transition=transition)
         isaac, real = THESIS_TABLE_6_2.get(name, (math.nan, math.nan))
         rows.append(SurfaceRow(name, s.mu_static, s.mu_kinetic, kin.mean_head,
                                float(np.mean(kin.tail)), float(np.mean(kin.centre)),
@@ -168,12 +173,15 @@ class StepRow:
 
 
 def steps_table(surface: str | float = 'wood', cycles: int = 3, phase_time: float = 1.0,
-                physics: PhysicsConfig | None = None) -> list[StepRow]:
+                physics: PhysicsConfig | None = None,
+                transition: Transition = Transition.JOINT,
+                robot: RobotParameters | None = None) -> list[StepRow]:
     """Every η of Table 6.1 on ``surface``; rows the joints cannot reach carry the reason."""
     rows = []
     for desired_cm, isaac_cm in ISAAC_TABLE_6_1.items():
         eta = desired_cm / 100
-        run = run_gait(eta, surface, cycles, phase_time, physics)
+        run = run_gait(eta, surface, cycles, phase_time, physics, robot=robot,
+                       transition=transition)
         actual = run.mean_head
         rows.append(StepRow(eta, run.theta, actual, actual - eta, isaac_cm / 100,
                             (isaac_cm - desired_cm) / 100, run.reason))

@@ -3,8 +3,9 @@
 
 - ``worm sim urdf [--out F]``: regenerate the URDF from ``worm_common.robot`` (default: the
   checked-in ``src/worm_sim/urdf/worm.urdf``; ``--out -`` prints it).
-- ``worm sim surfaces [--step M] [--cycles N] [--json]``: Table 6.2 in the sim.
-- ``worm sim steps [--surface S] [--cycles N] [--json]``: Table 6.1 in the sim.
+- ``worm sim surfaces [--step M] [--cycles N] [--transition T] [--json]``: Table 6.2 in the sim.
+- ``worm sim steps [--surface S] [--cycles N] [--transition T] [--servo-range] [--json]``:
+  Table 6.1 in the sim.
 - ``worm sim convergence [--json]``: the solver study behind the default physics settings.
 
 PyBullet (and everything importing it) is imported inside the sub-commands, so loading this verb
@@ -58,12 +59,13 @@ def _urdf(args: argparse.Namespace) -> int:
 
 def _surfaces(args: argparse.Namespace) -> int:
     from worm_sim.experiments import surfaces_table
-    rows = surfaces_table(args.step, args.cycles, args.phase_time, _physics(args))
+    rows = surfaces_table(args.step, args.cycles, args.phase_time, _physics(args),
+                          _transition(args))
     if args.json:
         _dump(rows)
         return 0
-    print(f'η = {args.step * 100:g} cm, {args.cycles} cycles, phase time {args.phase_time:g} s; '
-          'cm per cycle (μk run; μs run as sensitivity)')
+    print(f'η = {args.step * 100:g} cm, {args.cycles} cycles, phase time {args.phase_time:g} s, '
+          f'{args.transition} transitions; cm per cycle (μk run; μs run as sensitivity)')
     print(f'{"surface":14s} {"μs":>4s} {"μk":>5s} {"head":>6s} {"tail":>6s} {"centre":>6s} '
           f'{"head@μs":>7s} {"bound":>6s} {"Isaac":>6s} {"real":>5s}')
     for r in rows:
@@ -74,13 +76,22 @@ def _surfaces(args: argparse.Namespace) -> int:
 
 
 def _steps(args: argparse.Namespace) -> int:
+    from worm_common.robot import default_robot
     from worm_sim.experiments import mean_abs_error, steps_table
-    rows = steps_table(args.surface, args.cycles, args.phase_time, _physics(args))
+    robot = default_robot()
+    if args.servo_range:
+        n = robot.n_joints
+        robot = robot.with_overrides({'lower_limits': [-math.pi] * n,
+                                      'upper_limits': [math.pi] * n})
+    rows = steps_table(args.surface, args.cycles, args.phase_time, _physics(args),
+                       _transition(args), robot)
     ours, isaac = mean_abs_error(rows)
     if args.json:
         _dump(rows, {'mean_abs_error': ours, 'isaac_mean_abs_error': isaac})
         return 0
-    print(f'surface {args.surface}, {args.cycles} cycles, phase time {args.phase_time:g} s [cm]')
+    print(f'surface {args.surface}, {args.cycles} cycles, phase time {args.phase_time:g} s, '
+          f'{args.transition} transitions, joint limits '
+          f'{"= the servo range" if args.servo_range else "±90°"} [cm]')
     print(f'{"η":>5s} {"θ°":>6s} {"actual":>7s} {"error":>7s} {"Isaac":>7s} {"e_Isaac":>7s}')
     for r in rows:
         if r.reason:
@@ -106,8 +117,15 @@ def _convergence(args: argparse.Namespace) -> int:
     return 0
 
 
+def _transition(args: argparse.Namespace) -> Any:
+    from worm_gait.transitions import Transition
+    return Transition[args.transition.upper()]
+
+
 def _run_options(p: argparse.ArgumentParser, cycles: int) -> None:
     p.add_argument('--cycles', type=int, default=cycles, help='gait cycles per run')
+    p.add_argument('--transition', choices=('joint', 'anchored'), default='joint',
+                   help='joint paths between key poses: joint-uniform (the thesis) or anchored')
     p.add_argument('--phase-time', type=float, default=1.0, help='seconds per transition')
     p.add_argument('--rate', type=float, default=None,
                    help='physics rate [Hz] (default: PhysicsConfig, 1 kHz)')
@@ -130,6 +148,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     surfaces.set_defaults(func=_surfaces)
     steps = sub.add_parser('steps', help='Table 6.1: achieved step per η on one surface')
     steps.add_argument('--surface', default='wood', help='preset name (default wood)')
+    steps.add_argument('--servo-range', action='store_true',
+                       help="joint limits = the servo's 0..1000 units about the homes "
+                            '(default: also ±90°)')
     _run_options(steps, 3)
     steps.set_defaults(func=_steps)
     conv = sub.add_parser('convergence', help='solver study: rate × iterations')

@@ -6,6 +6,7 @@ launch:
 - arg: {name: kp, default: '0.25', description: 'proportional gain (thesis hardware gain 0.7)'}
 - arg: {name: step, default: '0.02', description: 'step length eta per gait cycle [m]'}
 - arg: {name: phase_time, default: '1.0', description: 'duration of each gait transition [s]'}
+- arg: {name: transition, default: joint, description: 'gait joint paths: joint (thesis) or anchored (docs/gait.md)'}
 - arg: {name: cycles, default: '0', description: 'gait cycles to run; 0 = until stopped'}
 - arg: {name: start, default: 'false', description: 'start the gait at once'}
 - arg: {name: record, default: 'false', description: 'record every topic into a bag'}
@@ -28,6 +29,7 @@ launch:
         - {name: mode, value: servo}
         - {name: step, value: $(var step)}
         - {name: phase_time, value: $(var phase_time)}
+        - {name: transition, value: $(var transition)}
         - {name: cycles, value: $(var cycles)}
         - {name: start, value: $(var start)}
 - node:

@@ -19,6 +19,7 @@ from worm_gait.gaits import Direction, displacement_upper_bound
 from worm_gait.ik import solve_step
 from worm_gait.table import reproduce_table
 from worm_gait.trajectory import Profile
+from worm_gait.transitions import Transition
 
 
 __all__ = ['register']
@@ -66,7 +67,8 @@ def _plot(args: argparse.Namespace) -> int:
     robot = default_robot()
     direction = Direction.TAIL_FORWARD if args.direction == 'tail' else Direction.HEAD_FORWARD
     profile = Profile.QUINTIC if args.quintic else Profile.CUBIC
-    plan = plan_cycle(args.step, args.phase_time, robot, direction, profile)
+    plan = plan_cycle(args.step, args.phase_time, robot, direction, profile,
+                      Transition[args.transition.upper()])
     if not plan.success:
         print(f'worm gait plot: refused: {plan.reason}', file=sys.stderr)
         return 1
@@ -92,5 +94,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     plot.add_argument('--direction', choices=['head', 'tail'], default='head',
                       help='head-forward (home→A→B→home) or tail-forward (reverse)')
     plot.add_argument('--quintic', action='store_true', help='quintic instead of cubic')
+    plot.add_argument('--transition', choices=['joint', 'anchored'], default='joint',
+                      help='joint paths between key poses (docs/gait.md)')
     plot.add_argument('--rate', type=float, default=200.0, help='sample rate [Hz]')
     plot.set_defaults(func=_plot)

@@ -1,4 +1,5 @@
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -71,3 +72,36 @@ def test_sensor_config_refuses_bad_values() -> None:
         RangeSensorConfig(ray_count=0)
     with pytest.raises(SimConfigError, match='min_range'):
         RangeSensorConfig(min_range=5.0, max_range=4.0)
+
+
+_GUI_PROBE = '''
+import json
+from worm_sim.scene import Scene, wall
+from worm_sim.sensor import RangeSensor
+from worm_sim.world import PhysicsConfig, World
+out = []
+for distance in (1.5, 0.2):
+    with World(physics=PhysicsConfig(gui=True, rate=500, solver_iterations=50),
+               scene=Scene((wall('w', distance),))) as w:
+        sensor = RangeSensor(w)
+        reading = sensor.read()
+        first = list(sensor._lines)
+        sensor.read()  # the second draw replaces the first one's lines
+        out.append([reading.range, first, list(sensor._lines)])
+print(json.dumps(out))
+'''
+
+
+@pytest.mark.skipif(shutil.which('xvfb-run') is None, reason='needs xvfb-run (Debian xvfb)')
+def test_gui_draws_one_line_per_ray_and_redraws_in_place() -> None:
+    import json
+    import subprocess
+    import sys
+    proc = subprocess.run(['xvfb-run', '-a', sys.executable, '-c', _GUI_PROBE],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (far, *far_lines), (near, *near_lines) = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert far == pytest.approx(1.5, abs=1e-3) and near == pytest.approx(0.2, abs=1e-3)
+    for first, second in (far_lines, near_lines):
+        assert len(first) == RangeSensorConfig().ray_count and min(first) >= 0
+        assert len(set(first)) == len(first) and second == first

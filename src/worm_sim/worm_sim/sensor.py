@@ -156,5 +156,7 @@ class RangeSensor:
                                              parentObjectUniqueId=w.body,
                                              parentLinkIndex=w.range_link,
                                              replaceItemUniqueId=item)
-            if i >= len(self._lines):
+            if i < len(self._lines):
+                self._lines[i] = line  # the same id when PyBullet replaced the line in place
+            else:
                 self._lines.append(line)

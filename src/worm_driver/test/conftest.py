@@ -1,4 +1,4 @@
-"""Fixtures: a virtual LX-16A bus on a pty in a temporary directory, and a pyserial port on it."""
+"""Fixtures: virtual LX-16A buses on ptys in a temporary directory, ports and drivers on them."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ import pytest
 import serial
 
 from worm_driver.bus import Bus, BusSettings, EchoMode
+from worm_driver.config import DriverConfig
+from worm_driver.driver import BusDriver
 from worm_driver.virtual import VirtualBus
 
 
@@ -39,6 +41,22 @@ def make_bus(
     yield make
     for port in ports:
         port.close()
+
+
+@pytest.fixture
+def rig(make_vbus) -> Iterator[Callable[..., tuple[BusDriver, VirtualBus]]]:
+    """Factory of (BusDriver, VirtualBus) pairs (timeout 0.02 s, 1 retry), shut down after."""
+    drivers: list[BusDriver] = []
+
+    def make(vbus_kwargs: dict | None = None, **config: object) -> tuple[BusDriver, VirtualBus]:
+        vbus = make_vbus(**(vbus_kwargs or {}))
+        kwargs = {'port': str(vbus.link), 'timeout': 0.02, 'retries': 1, **config}
+        driver = BusDriver(DriverConfig(**kwargs))
+        drivers.append(driver)
+        return driver, vbus
+    yield make
+    for d in drivers:
+        d.shutdown()
 
 
 def _wait_for(condition: Callable[[], bool], timeout: float = 2.0, poll: float = 0.002) -> bool:

@@ -40,12 +40,15 @@ def test_config_from_names_a_bad_value() -> None:
         config_from(dict(_values(), speed=1))
 
 
-def test_reconfigure_accepts_runtime_fields_and_refuses_others() -> None:
+def test_reconfigure_accepts_every_field_but_the_joint_set() -> None:
     config = DriverConfig()
     new = reconfigure(config, {'on_timeout': 'unload', 'watchdog_timeout': 1.0})
     assert (new.on_timeout, new.watchdog_timeout) == (SafeAction.UNLOAD, 1.0)
-    with pytest.raises(DriverConfigError, match=r'port, retries are read-only at run time'):
-        reconfigure(config, {'port': '/dev/ttyUSB1', 'retries': 1})
+    moved = reconfigure(config, {'port': '/dev/ttyUSB1', 'retries': 1, 'homes': [500] * 5})
+    assert (moved.port, moved.retries, moved.homes) == ('/dev/ttyUSB1', 1, (500,) * 5)
+    with pytest.raises(DriverConfigError,
+                       match=r'ids, joint_names are read-only at run time'):
+        reconfigure(config, {'joint_names': list('abcde'), 'ids': [1, 2, 3, 4, 6]})
     with pytest.raises(DriverConfigError, match=r'read_rate = 0.0 is out of range'):
         reconfigure(config, {'read_rate': 0.0})
 

@@ -1,33 +1,16 @@
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 import math
 import time
 
 import pytest
 
 from worm_common.robot import RAD_PER_UNIT
-from worm_driver.config import DriverConfig
 from worm_driver.driver import BusDriver, DriverState, JointStateSample
 from worm_driver.errors import CommandError, MappingError
 from worm_driver.health import Level
-from worm_driver.virtual import VirtualBus
 
 
 NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
-
-
-@pytest.fixture
-def rig(make_vbus) -> Iterator[Callable[..., tuple[BusDriver, VirtualBus]]]:
-    drivers: list[BusDriver] = []
-
-    def make(vbus_kwargs: dict | None = None, **config: object) -> tuple[BusDriver, VirtualBus]:
-        vbus = make_vbus(**(vbus_kwargs or {}))
-        kwargs = {'port': str(vbus.link), 'timeout': 0.02, 'retries': 1, **config}
-        driver = BusDriver(DriverConfig(**kwargs))
-        drivers.append(driver)
-        return driver, vbus
-    yield make
-    for d in drivers:
-        d.shutdown()
 
 
 def _spin(driver: BusDriver, until: Callable[[JointStateSample | None], bool],

@@ -138,13 +138,23 @@ class Bus:
         self.counters = BusCounters()
         self._clock = clock
         self._lock = threading.RLock()
-        kind = FrameKind.REPLY if self.settings.echo is EchoMode.OFF else FrameKind.ANY
-        self._reader = FrameReader(kind)
+        self._reader = self._new_reader()
         self._sent: deque[bytes] = deque(maxlen=16)
         self._timeout_set: float | None = None
         #: The errors of the failed attempts of the last :meth:`transact` (empty if its first
         #: attempt succeeded), so a caller can tell timeouts from bad replies per servo.
         self.last_failures: tuple[BusError, ...] = ()
+
+    def configure(self, settings: BusSettings) -> None:
+        """Use new timeout, retries and echo settings from the next transaction on."""
+        with self._lock:
+            self.settings = settings
+            self._reader = self._new_reader()
+
+    def _new_reader(self) -> FrameReader:
+        """Echo off accepts only reply-shaped frames; otherwise echoes must be recognised too."""
+        off = self.settings.echo is EchoMode.OFF
+        return FrameReader(FrameKind.REPLY if off else FrameKind.ANY)
 
     def write(self, servo_id: int, command: Command, *values: int) -> None:
         """Send a command that gets no reply (a write, or anything to the broadcast ID)."""

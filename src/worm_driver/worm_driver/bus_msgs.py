@@ -18,7 +18,7 @@ import logging
 import math
 from typing import Any
 
-from worm_driver.config import DriverConfig
+from worm_driver.config import DriverConfig, FIXED_WHILE_RUNNING
 from worm_driver.driver_types import JointStateSample
 from worm_driver.errors import DriverConfigError
 from worm_driver.health import Health, HealthLimits, Level, servo_health, ServoStatus
@@ -62,11 +62,9 @@ _DESCRIPTIONS = {
     'reconnect_max': 'longest reconnect delay (the delay doubles up to it) [s]',
 }
 
-#: Parameters that may change at run time; every other one is read-only once the node runs
-#: (the port, the joint mapping, the bus settings and the health thresholds are fixed by then).
-RUNTIME = frozenset({'read_rate', 'telemetry_rate', 'move_time', 'move_time_ms',
-                     'move_time_min_ms', 'move_time_max_ms', 'watchdog_timeout', 'on_timeout',
-                     'on_shutdown'})
+#: Parameters that may change at run time (BusDriver.reconfigure applies them; a new port or
+#: baud reconnects): all but the joint set (ids, joint_names), which is read-only.
+RUNTIME = frozenset(f.name for f in fields(DriverConfig)) - FIXED_WHILE_RUNNING
 
 
 @dataclass(frozen=True)
@@ -114,7 +112,12 @@ def config_from(values: Mapping[str, Any]) -> DriverConfig:
 
 
 def reconfigure(config: DriverConfig, changes: Mapping[str, Any]) -> DriverConfig:
-    """``config`` with run-time ``changes``; DriverConfigError if one is read-only or invalid."""
+    """
+    ``config`` with run-time ``changes``; DriverConfigError if one is read-only or invalid.
+
+    Only validates: the node hands the result to :meth:`BusDriver.reconfigure`, which may still
+    refuse it (a port that cannot be opened).
+    """
     fixed = sorted(set(changes) - RUNTIME)
     if fixed:
         raise DriverConfigError(f'parameter(s) {", ".join(fixed)} are read-only at run time')

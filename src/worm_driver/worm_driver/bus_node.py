@@ -6,9 +6,10 @@ Bus I/O blocks (a position sweep is ~8 ms on the wire, a missing servo costs a f
 the core runs in **one worker thread** that owns it: every core call (``command``, ``update``,
 ``diagnostics``, ``shutdown``) happens there, since the core is not thread-safe. The executor
 only runs the ``joint_commands`` subscription, which queues the message and wakes the worker,
-and the parameter callback, which hands a validated config to the worker. Subscriptions and
-parameter services therefore stay responsive while the bus waits, commands reach the wire at
-once (not at the next read tick), and the worker keeps the read rate on absolute deadlines.
+and the parameter callback, which validates the new config, hands it to the worker and waits for
+:meth:`BusDriver.reconfigure` (a port change reconnects, and is refused if the new port cannot be
+opened). Subscriptions stay responsive while the bus waits, commands reach the wire at once (not
+at the next read tick), and the worker keeps the read rate on absolute deadlines.
 The worker publishes; both backends' publishers are thread-safe.
 """
 
@@ -36,6 +37,7 @@ from worm_driver.bus_msgs import (
 from worm_driver.config import DriverConfig
 from worm_driver.driver import BusDriver, DriverState, DriverUpdate
 from worm_driver.errors import DriverConfigError, MappingError
+from worm_driver.handover import ConfigHandover
 from worm_driver.health import Level
 
 
@@ -43,6 +45,9 @@ __all__ = ['BusNode', 'main']
 
 #: Commands queued between two worker passes beyond which the oldest are dropped.
 QUEUE_DEPTH = 10
+#: Seconds a parameter update waits for the worker to take it (a pass with missing servos can
+#: take a few timeouts); then it is refused, not applied later.
+RECONFIGURE_WAIT = 5.0
 _DIAGNOSTICS_PERIOD = 1.0
 _REASONS_LOGGED = 32
 
@@ -67,7 +72,7 @@ class BusNode(ros.Node):
         self._config = config
         self._cv = threading.Condition()
         self._commands: deque[tuple[list[str], list[float]]] = deque()
-        self._pending_config: DriverConfig | None = None
+        self._handover = ConfigHandover(self._cv, RECONFIGURE_WAIT)
         self._stopping = False
         self._dropped = 0
         self._refused = 0
@@ -78,10 +83,10 @@ class BusNode(ros.Node):
         self._servo_states = self.create_publisher(messages.ServoStates, 'servo_states', 10)
         self._diagnostics = self.create_publisher(messages.DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(messages.JointState, 'joint_commands', self._on_command, 10)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
         self._worker_error: BaseException | None = None
         self._worker = threading.Thread(target=self._work, name='bus-worker', daemon=True)
         self._worker.start()
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(
             f'bus up on {config.port} at {config.baud} Bd: ids {list(config.ids)}, joints '
             f'{", ".join(config.joint_names)}, {config.read_rate:g} Hz; watchdog '
@@ -108,12 +113,14 @@ class BusNode(ros.Node):
             return ros.SetParametersResult(successful=True, reason='')
         try:
             config = reconfigure(self._config, changes)
+            error = self._handover.submit(
+                config, lambda: not self._stopping and self._worker.is_alive())
         except DriverConfigError as err:
-            self.get_logger().warning(f'parameter update refused, config kept: {err}')
-            return ros.SetParametersResult(successful=False, reason=str(err))
-        with self._cv:
-            self._config = self._pending_config = config
-            self._cv.notify()
+            error = str(err)
+        if error:
+            self.get_logger().warning(f'parameter update refused, config kept: {error}')
+            return ros.SetParametersResult(successful=False, reason=error)
+        self._config = config
         self.get_logger().info(f'reconfigured: {", ".join(sorted(changes))}')
         return ros.SetParametersResult(successful=True, reason='')
 
@@ -125,6 +132,7 @@ class BusNode(ros.Node):
         except Exception as err:  # a bug, not a bus error: those never leave the core
             self._worker_error = err
             self.get_logger().fatal(f'bus worker failed; shutting down:\n{traceback.format_exc()}')
+            self._handover.refuse_all('the bus worker failed')
             self._shutdown_on_bus = self._driver.bus is not None
             self._driver.shutdown()
             self.context.try_shutdown()
@@ -136,11 +144,10 @@ class BusNode(ros.Node):
             with self._cv:
                 if self._stopping:
                     break
-                commands, config = list(self._commands), self._pending_config
+                commands, requests = list(self._commands), self._handover.take()
                 self._commands.clear()
-                self._pending_config = None
-            if config is not None:
-                self._driver.config = config  # only run-time fields: read afresh by the core
+            for request in requests:
+                self._handover.apply(request, self._driver.reconfigure)
             for names, positions in commands:
                 self._command(names, positions)
             now = time.monotonic()
@@ -164,8 +171,9 @@ class BusNode(ros.Node):
                         raise
                     break
             with self._cv:
-                if not self._stopping and not self._commands and self._pending_config is None:
+                if not self._stopping and not self._commands and not self._handover.pending:
                     self._cv.wait(max(0.0, next_read - time.monotonic()))
+        self._handover.refuse_all('the bus node is shutting down')
         self._shutdown_on_bus = self._driver.bus is not None
         self._driver.shutdown()
 

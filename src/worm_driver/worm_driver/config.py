@@ -16,15 +16,18 @@ from typing import Any
 from worm_common.errors import ParameterError
 from worm_common.robot import default_robot, RobotParameters, ServoSpec
 from worm_driver.bus import BusSettings, EchoMode
-from worm_driver.errors import DriverConfigError
+from worm_driver.errors import DriverConfigError, ReconfigureError
 from worm_driver.health import HealthLimits
 from worm_driver.mapping import JointMapping
 
 
-__all__ = ['DriverConfig', 'MoveTimePolicy', 'SafeAction']
+__all__ = ['FIXED_WHILE_RUNNING', 'DriverConfig', 'MoveTimePolicy', 'SafeAction']
 
 _ROBOT = default_robot()
 _SPEC = ServoSpec()
+
+#: Fields a running driver cannot change: they fix the joint set the node reports.
+FIXED_WHILE_RUNNING = frozenset({'ids', 'joint_names'})
 
 
 class MoveTimePolicy(str, Enum):
@@ -142,6 +145,27 @@ class DriverConfig:
         if unknown:
             raise DriverConfigError(f'unknown bus parameter(s): {", ".join(unknown)}')
         return cls(**dict(values))
+
+    def move_time_for(self, elapsed: float | None) -> int:
+        """Move time [ms] of a command ``elapsed`` s after the previous one (None: first one)."""
+        if self.move_time is MoveTimePolicy.FIXED or elapsed is None:
+            return self.move_time_ms
+        return min(max(int(round(elapsed * 1000)), self.move_time_min_ms), self.move_time_max_ms)
+
+    def changes_to(self, new: DriverConfig) -> tuple[str, ...]:
+        """
+        The fields ``new`` changes, in field order, if a running driver may apply them.
+
+        ReconfigureError names a change of :data:`FIXED_WHILE_RUNNING` (the joint set).
+        """
+        changed = tuple(f.name for f in fields(self)
+                        if getattr(self, f.name) != getattr(new, f.name))
+        fixed = [f'{n} {list(getattr(self, n))} -> {list(getattr(new, n))}'
+                 for n in changed if n in FIXED_WHILE_RUNNING]
+        if fixed:
+            raise ReconfigureError(f'{"; ".join(fixed)}: the joint set cannot change while the '
+                                   'driver runs (restart it)')
+        return changed
 
     def robot(self) -> RobotParameters:
         """The robot parameters with this config's per-joint values."""

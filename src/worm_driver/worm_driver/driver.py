@@ -5,25 +5,28 @@ The bus node's core, without ROS: joint commands in, joint states and health out
 node calls :meth:`BusDriver.command` from its ``joint_commands`` subscription and
 :meth:`BusDriver.update` from a timer at ``read_rate``; ``update`` reconnects with backoff after
 the port disappears, runs the watchdog, reads positions and, at ``telemetry_rate``, temperature,
-voltage and load state, unloading a servo that is too hot or out of its voltage range. Bus
+voltage and load state, unloading a servo that is too hot or out of its voltage range;
+:meth:`BusDriver.reconfigure` applies a new config while running (a new port reconnects). Bus
 errors never escape: they are counted, logged and reported by :meth:`BusDriver.diagnostics`.
+Per-servo bookkeeping is in :mod:`worm_driver.servo_book`, the port and its backoff in
+:mod:`worm_driver.link`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import replace
 import logging
-import math
 import time
 
 from worm_driver.bus import Bus, Transport
-from worm_driver.config import DriverConfig, MoveTimePolicy, SafeAction
+from worm_driver.config import DriverConfig, SafeAction
 from worm_driver.driver_types import DriverState, DriverUpdate, JointStateSample, open_serial
-from worm_driver.errors import BusError, BusTimeoutError, CommandError, DriverError, PortError
+from worm_driver.errors import BusError, DriverError, PortError, ReconfigureError
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
-from worm_driver.protocol import BROADCAST_ID, Command, millivolts_to_volts
+from worm_driver.link import Link, OPEN_ERRORS
+from worm_driver.protocol import BROADCAST_ID, Command
 from worm_driver.servo import Servo, stop_all
+from worm_driver.servo_book import Event, ServoBook
 
 
 __all__ = ['BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample', 'open_serial']
@@ -39,25 +42,19 @@ class BusDriver:
         self.config = config
         self.mapping = config.mapping()
         self.limits = config.health_limits()
-        self._open_port = open_port
+        self._link = Link(config, open_port, clock)
         self._clock = clock
         self._log = logger or logging.getLogger('worm_driver.driver')
-        self._status = {j.servo_id: ServoStatus(j.servo_id, j.name) for j in self.mapping.joints}
-        self._prev: dict[int, tuple[float, float]] = {}
+        self._book = ServoBook(self.mapping)
+        self._status = self._book.status  # the same dict: the book updates it
         self._targets: dict[int, int] = {}
         self._load_sent: dict[int, bool] = dict.fromkeys(self._status, False)
-        self._next_try: dict[int, float] = dict.fromkeys(self._status, 0.0)
-        self._bus: Bus | None = None
         self._mode = DriverState.IDLE
         self._shut = False
         self._last_command: float | None = None
-        self._next_connect = clock()
-        self._backoff = config.reconnect_min
         self._next_telemetry = 0.0
         self._events: list[tuple[Level, str]] = []
         self._seen_failures = (0, 0)
-        self.reconnects = 0
-        self.connects = 0
         self.last_error = ''
 
     @property
@@ -70,32 +67,25 @@ class BusDriver:
     @property
     def bus(self) -> Bus | None:
         """The bus while connected."""
-        return self._bus
+        return self._link.bus
+
+    @property
+    def _bus(self) -> Bus | None:
+        return self._link.bus
+
+    @property
+    def reconnects(self) -> int:
+        """Port opens after the first (after a lost port, or a port change)."""
+        return self._link.reconnects
 
     def command(self, names: Sequence[str], positions: Sequence[float]) -> None:
         """Validate, map and send position targets [rad]; raises only CommandError/MappingError."""
-        if not names:  # would feed the watchdog and re-load unloaded servos without moving them
-            raise CommandError('a joint command names no joint')
-        if len(names) != len(positions):
-            raise CommandError(f'{len(names)} joint names but {len(positions)} positions')
-        if len(set(names)) != len(names):
-            raise CommandError(f'joint names repeat: {list(names)}')
-        targets: dict[int, int] = {}
-        for name, value in zip(names, positions, strict=True):
-            if name not in self.mapping.names:
-                raise CommandError(
-                    f'unknown joint {name!r}; known: {", ".join(self.mapping.names)}')
-            try:
-                angle = float(value)
-            except (TypeError, ValueError):
-                angle = math.nan
-            if isinstance(value, bool) or not math.isfinite(angle):
-                raise CommandError(f'{name}: position {value!r} is not a finite number')
-            targets[self.mapping.joint(name).servo_id] = self.mapping.to_units(name, angle)
+        targets = self.mapping.targets(names, positions)
         if self._shut:
             return
         now = self._clock()
-        time_ms = self._move_time(now)
+        last, active = self._last_command, self._mode is DriverState.ACTIVE
+        time_ms = self.config.move_time_for(now - last if last is not None and active else None)
         self._last_command = now
         self._mode = DriverState.ACTIVE
         self._guard(lambda: self._send_moves(targets, time_ms))
@@ -105,7 +95,7 @@ class BusDriver:
         sample = None
         telemetry = False
         now = self._clock()
-        if not self._shut and (self._bus is not None or self._try_connect(now)):
+        if not self._shut and self._connected(now):
             self._guard(lambda: self._watchdog(now))
             sample = self._guard(lambda: self._read_positions(now))
             if self._bus is not None and now >= self._next_telemetry:
@@ -114,20 +104,47 @@ class BusDriver:
         events, self._events = tuple(self._events), []
         return DriverUpdate(sample, telemetry, events)
 
+    def reconfigure(self, config: DriverConfig) -> tuple[str, ...]:
+        """
+        Apply a new config while running; the names of the fields that changed.
+
+        Everything applies at once but the joint set: a change of ``ids`` or ``joint_names``
+        raises :class:`ReconfigureError` (restart to change it). A new ``port`` or ``baud``
+        reconnects: the new port is opened first (ReconfigureError naming it if that fails, and
+        nothing changes), then the old bus gets the old ``on_shutdown``, as at a shutdown, and is
+        closed. The bus settings apply from the next transaction, the mapping and the limits from
+        the next command, the health thresholds and rates from the next tick.
+        """
+        if not isinstance(config, DriverConfig):
+            raise ReconfigureError(f'reconfigure needs a DriverConfig, got {config!r}')
+        if self._shut:
+            raise ReconfigureError('the driver is shut down; nothing to reconfigure')
+        changed = self.config.changes_to(config)
+        if 'port' in changed or 'baud' in changed:
+            self._switch_port(config)
+        self.config = config
+        self.mapping = config.mapping()
+        self.limits = config.health_limits()
+        self._link.retune(config)
+        if {'homes', 'directions'} & set(changed):
+            self._book.forget_motion()  # a velocity across two calibrations would be wrong
+        now = self._clock()
+        self._next_telemetry = min(self._next_telemetry, now + 1.0 / config.telemetry_rate)
+        self._book.retry_by(now + config.missing_retry)
+        return changed
+
     def shutdown(self) -> None:
         """Apply ``on_shutdown`` (hold or unload) and close the port; idempotent."""
         if self._shut:
             return
         if self._bus is not None:
             self._guard(lambda: self._safe_action(self.config.on_shutdown))
-            if self._bus is not None:
-                self._bus.close()
-        self._bus = None
+            self._link.close()
         self._shut = True
 
     def statuses(self) -> tuple[ServoStatus, ...]:
         """A snapshot of every servo's status, in joint order."""
-        return tuple(self._status[i] for i in self.mapping.ids)
+        return self._book.snapshot(self.mapping.ids)
 
     def diagnostics(self) -> list[Health]:
         """Health of the bus, then of each servo."""
@@ -158,40 +175,41 @@ class BusDriver:
             self.last_error = str(err)
         return None
 
-    def _try_connect(self, now: float) -> bool:
-        if now < self._next_connect:
+    def _connected(self, now: float) -> bool:
+        """Connected, or connected now if the reconnect backoff allows."""
+        if self._bus is not None:
+            return True
+        if not self._link.connect(self.config, now):
+            self.last_error = self._link.error
             return False
-        try:
-            transport = self._open_port(self.config)
-        except (DriverError, OSError, ValueError) as err:
-            self.last_error = str(err)
-            self._next_connect = now + self._backoff
-            self._backoff = min(2 * self._backoff, self.config.reconnect_max)
-            return False
-        self._bus = Bus(transport, self.config.bus_settings(), self._clock)
-        self._backoff = self.config.reconnect_min
-        self._load_sent = dict.fromkeys(self._status, False)
-        self.connects += 1
-        if self.connects > 1:
-            self.reconnects += 1
+        self._load_sent = dict.fromkeys(self._status, False)  # LOAD again before a move
         self._event(Level.OK, f'bus: connected to {self.config.port}')
         return True
 
+    def _switch_port(self, config: DriverConfig) -> None:
+        old = self.config
+
+        def leave(bus: Bus) -> None:
+            try:
+                self._safe_action(old.on_shutdown, bus)
+                self._log.info('bus: on_shutdown %s sent on %s', old.on_shutdown.value, old.port)
+            except BusError as err:  # the old port may be gone already: that is why it changes
+                self._log.warning('bus: on_shutdown on %s failed: %s', old.port, err)
+        try:
+            self._link.switch(config, leave)
+        except OPEN_ERRORS as err:
+            raise ReconfigureError(f'port {config.port!r} at {config.baud} Bd cannot be opened '
+                                   f'({err}); keeping {old.port!r}') from err
+        self._load_sent = dict.fromkeys(self._status, False)  # LOAD again before a move
+        self._book.forget_motion()
+        self._mode = DriverState.IDLE  # the first move on the new port takes move_time_ms
+        self._event(Level.OK, f'bus: switched from {old.port} to {config.port} at '
+                              f'{config.baud} Bd')
+
     def _disconnect(self, err: Exception) -> None:
         self.last_error = str(err)
-        if self._bus is not None:
-            self._bus.close()
-            self._bus = None
+        if self._link.drop():
             self._event(Level.ERROR, f'bus: port lost ({err}); reconnecting')
-        self._next_connect = self._clock() + self._backoff
-
-    def _move_time(self, now: float) -> int:
-        c = self.config
-        if c.move_time is MoveTimePolicy.FIXED or self._last_command is None \
-                or self._mode is not DriverState.ACTIVE:
-            return c.move_time_ms
-        elapsed = int(round((now - self._last_command) * 1000))
-        return min(max(elapsed, c.move_time_min_ms), c.move_time_max_ms)
 
     def _send_moves(self, targets: dict[int, int], time_ms: int) -> None:
         """Preset every joint (unnamed ones keep their target) and start them together."""
@@ -229,12 +247,13 @@ class BusDriver:
                                 f'(> {self.config.watchdog_timeout} s): {action.value}')
         self._safe_action(action)
 
-    def _safe_action(self, action: SafeAction) -> None:
-        assert self._bus is not None
+    def _safe_action(self, action: SafeAction, bus: Bus | None = None) -> None:
+        bus = bus or self._bus
+        assert bus is not None
         if action is SafeAction.HOLD:
-            stop_all(self._bus)
+            stop_all(bus)
         else:
-            self._bus.write(BROADCAST_ID, Command.LOAD_OR_UNLOAD_WRITE, 0)
+            bus.write(BROADCAST_ID, Command.LOAD_OR_UNLOAD_WRITE, 0)
             self._load_sent = dict.fromkeys(self._status, False)
 
     def _read_positions(self, now: float) -> JointStateSample | None:
@@ -249,12 +268,7 @@ class BusDriver:
             units = self._read(sid, Command.POS_READ, now)
             if units is None:
                 continue
-            t = self._clock()
-            angle = joint.to_radians(units)
-            prev = self._prev.get(sid)
-            speed = (angle - prev[1]) / (t - prev[0]) if prev and t > prev[0] else 0.0
-            self._prev[sid] = (t, angle)
-            self._status[sid] = replace(self._status[sid], position=units)
+            angle, speed = self._book.position(joint, units, self._clock())
             names.append(joint.name)
             positions.append(angle)
             velocities.append(speed)
@@ -265,44 +279,24 @@ class BusDriver:
 
     def _read(self, sid: int, command: Command, now: float) -> int | None:
         """One register of one servo (a missing servo only every ``missing_retry``)."""
-        status = self._status[sid]
-        if status.missing and now < self._next_try[sid]:
+        book = self._book
+        if book.skips(sid, now):
             return None
         bus = self._bus
         assert bus is not None
         try:
-            value = bus.read(sid, command, retries=0 if status.missing else None)[0]
+            value = bus.read(sid, command, retries=0 if self._status[sid].missing else None)[0]
         except PortError:
             raise
         except BusError as err:
-            self._count_attempts(sid, bus.last_failures)
-            self._failed(sid, err, now)
+            self._note(book.failed(sid, err, bus.last_failures, now, self.config))
             return None
-        self._count_attempts(sid, bus.last_failures)
-        if status.missing:
-            self._event(Level.OK, f'bus: servo {sid} ({status.joint}) answers again')
-        self._status[sid] = replace(self._status[sid], last_reply=self._clock(),
-                                    consecutive_failures=0, missing=False)
+        self._note(book.replied(sid, self._clock(), bus.last_failures))
         return value
 
-    def _count_attempts(self, sid: int, failures: tuple[BusError, ...]) -> None:
-        """Failed attempts of one read, by cause: no (complete) reply, or bad replies."""
-        if not failures:
-            return
-        timeouts = sum(isinstance(e, BusTimeoutError) for e in failures)
-        s = self._status[sid]
-        self._status[sid] = replace(s, timeouts=s.timeouts + timeouts,
-                                    bad_replies=s.bad_replies + len(failures) - timeouts)
-
-    def _failed(self, sid: int, err: BusError, now: float) -> None:
-        s = self._status[sid]
-        missing = s.consecutive_failures + 1 >= self.config.missing_after
-        if missing and not s.missing:
-            self._event(Level.ERROR, f'bus: servo {sid} ({s.joint}) stopped answering: {err}')
-        self._status[sid] = replace(s, consecutive_failures=s.consecutive_failures + 1,
-                                    failures=s.failures + 1, missing=missing, last_error=str(err))
-        if missing:
-            self._next_try[sid] = now + self.config.missing_retry
+    def _note(self, event: Event | None) -> None:
+        if event is not None:
+            self._event(*event)
 
     def _read_telemetry(self) -> bool:
         now = self._clock()
@@ -313,27 +307,12 @@ class BusDriver:
                 else None
             if loaded is None:
                 continue
-            assert temperature is not None and voltage is not None
-            self._status[sid] = replace(
-                self._status[sid], temperature=float(temperature),
-                voltage=millivolts_to_volts(voltage), loaded=loaded == 1, last_telemetry=now)
-            self._check_safety(sid)
+            assert temperature is not None and voltage is not None and self._bus is not None
+            self._book.telemetry(sid, temperature, voltage, loaded, now)
+            safe = self._book.safety(sid, self.limits)
+            if safe:  # unload first: if that fails, the next telemetry tries again
+                Servo(self._bus, sid).set_loaded(False)
+                self._load_sent[sid] = False
+            if safe is not None:
+                self._note(self._book.set_safe(sid, safe))
         return True
-
-    def _check_safety(self, sid: int) -> None:
-        s = self._status[sid]
-        lim = self.limits
-        assert s.temperature is not None and s.voltage is not None and self._bus is not None
-        fault = s.temperature >= lim.temperature_error or not (
-            lim.voltage_min <= s.voltage <= lim.voltage_max)
-        if fault and not s.safe:
-            Servo(self._bus, sid).set_loaded(False)
-            self._load_sent[sid] = False
-            self._status[sid] = replace(s, safe=True, loaded=False)
-            self._event(Level.ERROR, f'bus: servo {sid} ({s.joint}) unloaded: temperature '
-                                     f'{s.temperature:.0f} °C, voltage {s.voltage:.2f} V')
-        elif s.safe and servo_health(replace(s, safe=False), lim, now=s.last_telemetry or 0.0
-                                     ).level is Level.OK:
-            self._status[sid] = replace(s, safe=False)
-            self._event(Level.OK, f'bus: servo {sid} ({s.joint}) back in range; loads on the '
-                                  'next command')

@@ -3,7 +3,8 @@ Typed errors of worm_driver.
 
 Hierarchy: ``DriverError`` (base, a ``WormError``) splits into ``ProtocolError`` (one frame is
 malformed), ``BusError`` (a request/response transaction failed), ``MappingError`` (a joint value
-cannot become servo units), ``DriverConfigError`` (a parameter is invalid) and ``EmulatorError``
+cannot become servo units), ``DriverConfigError`` (a parameter is invalid; its
+``ReconfigureError``: a valid config cannot be applied while running) and ``EmulatorError``
 (the virtual bus was misused). Every message names the offending value.
 """
 
@@ -24,6 +25,7 @@ __all__ = [
     'MappingError',
     'PortError',
     'ProtocolError',
+    'ReconfigureError',
     'ServoNotFoundError',
     'TruncatedFrameError',
     'UnexpectedReplyError',
@@ -88,6 +90,10 @@ class CommandError(MappingError):
 
 class DriverConfigError(DriverError, ParameterError):
     """A driver parameter is invalid; the message names it and says why."""
+
+
+class ReconfigureError(DriverConfigError):
+    """A valid config cannot be applied to the running driver (a joint-set change, a bad port)."""
 
 
 class EmulatorError(DriverError, ValueError):

@@ -14,7 +14,7 @@ import logging
 import math
 
 from worm_common.robot import default_robot, RAD_PER_UNIT, RobotParameters
-from worm_driver.errors import MappingError
+from worm_driver.errors import CommandError, MappingError
 
 
 __all__ = ['JointMap', 'JointMapping']
@@ -110,3 +110,29 @@ class JointMapping:
     def to_radians(self, servo_id: int, units: float) -> float:
         """Joint angle [rad] for a position read from ``servo_id``."""
         return self.by_id(servo_id).to_radians(units)
+
+    def targets(self, names: Sequence[str], positions: Sequence[object]) -> dict[int, int]:
+        """
+        Servo units by servo ID for a joint command; CommandError or MappingError naming the value.
+
+        Names must be known and unique and as many as the positions, and name at least one joint;
+        positions must be finite numbers inside the limits (or are clamped with ``clamp``).
+        """
+        if not names:  # would feed the watchdog and re-load unloaded servos without moving them
+            raise CommandError('a joint command names no joint')
+        if len(names) != len(positions):
+            raise CommandError(f'{len(names)} joint names but {len(positions)} positions')
+        if len(set(names)) != len(names):
+            raise CommandError(f'joint names repeat: {list(names)}')
+        out: dict[int, int] = {}
+        for name, value in zip(names, positions, strict=True):
+            if name not in self._by_name:
+                raise CommandError(f'unknown joint {name!r}; known: {", ".join(self.names)}')
+            try:
+                angle = float(value)  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                angle = math.nan
+            if isinstance(value, bool) or not math.isfinite(angle):
+                raise CommandError(f'{name}: position {value!r} is not a finite number')
+            out[self._by_name[name].servo_id] = self.to_units(name, angle)
+        return out

@@ -1,0 +1,96 @@
+"""
+Configs from the bus node's executor thread to its worker thread, and the worker's answer back.
+
+The parameter callback runs in the executor; the core belongs to the worker. The callback hands
+a validated config over with :meth:`ConfigHandover.submit` and waits until the worker has applied
+it (or refused it: a port that cannot be opened), so the parameter service answers truthfully. A
+config the worker has not taken within ``wait`` seconds is withdrawn and refused, never applied
+later. The worker calls :meth:`ConfigHandover.take` under the shared condition, then
+:meth:`ConfigHandover.apply` on each request.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+import threading
+
+from worm_driver.config import DriverConfig
+from worm_driver.errors import DriverConfigError
+
+
+__all__ = ['ConfigHandover', 'ConfigRequest']
+
+
+@dataclass
+class ConfigRequest:
+    """A validated config on its way to the worker, and the worker's answer."""
+
+    config: DriverConfig
+    done: threading.Event = field(default_factory=threading.Event)
+    taken: bool = False
+    #: Why it was refused ('' if applied).
+    error: str = ''
+
+
+class ConfigHandover:
+    """The queue of configs between the two threads; shares the node's condition variable."""
+
+    def __init__(self, cv: threading.Condition, wait: float = 5.0) -> None:
+        self._cv = cv
+        self._wait = wait
+        self._queue: list[ConfigRequest] = []
+
+    def submit(self, config: DriverConfig, accepting: Callable[[], bool]) -> str:
+        """
+        Executor side: hand ``config`` over and wait; '' if applied, else why not.
+
+        ``accepting`` (called under the condition) says whether the worker still runs.
+        """
+        request = ConfigRequest(config)
+        with self._cv:
+            if not accepting():
+                return 'the bus worker is not running'
+            self._queue.append(request)
+            self._cv.notify_all()
+        if request.done.wait(self._wait):
+            return request.error
+        with self._cv:
+            if not request.taken:
+                self._queue.remove(request)
+                return f'the bus worker was busy for {self._wait:g} s; not applied'
+        request.done.wait()  # being applied: bounded by one port open and one bus write
+        return request.error
+
+    @property
+    def pending(self) -> bool:
+        """Whether a config waits for the worker (read under the condition)."""
+        return bool(self._queue)
+
+    def take(self) -> list[ConfigRequest]:
+        """Worker side, under the condition: every waiting request, marked taken."""
+        requests, self._queue = self._queue, []
+        for request in requests:
+            request.taken = True
+        return requests
+
+    @staticmethod
+    def apply(request: ConfigRequest, reconfigure: Callable[[DriverConfig], object]) -> None:
+        """Worker side: run ``reconfigure(config)`` and answer; other errors propagate."""
+        try:
+            reconfigure(request.config)
+        except DriverConfigError as err:  # ReconfigureError: the joint set, a port that fails
+            request.error = str(err)
+        except BaseException as err:
+            request.error = f'the bus worker failed: {err}'
+            raise
+        finally:
+            request.done.set()
+
+    def refuse_all(self, reason: str) -> None:
+        """Answer every waiting request with ``reason`` (the worker is stopping)."""
+        with self._cv:
+            requests, self._queue = self._queue, []
+        for request in requests:
+            request.error = reason
+            request.done.set()

@@ -1,0 +1,94 @@
+"""
+The bus driver's port: opened with backoff after failures, dropped on a port error, switched.
+
+:class:`Link` owns the :class:`~worm_driver.bus.Bus` while connected. :meth:`Link.connect` opens
+the port when the backoff allows (it doubles from ``reconnect_min`` to ``reconnect_max`` after
+each failure), :meth:`Link.drop` closes it after a port error, and :meth:`Link.switch` moves to
+another port or baud: it opens the new port first and keeps the old one if that fails.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from worm_driver.bus import Bus, Transport
+from worm_driver.config import DriverConfig
+from worm_driver.errors import DriverError
+
+
+__all__ = ['Link']
+
+#: What opening a port may raise (open_serial raises PortError; injected openers may differ).
+OPEN_ERRORS = (DriverError, OSError, ValueError)
+
+
+class Link:
+    """The port of one bus driver and its reconnect backoff."""
+
+    def __init__(self, config: DriverConfig, open_port: Callable[[DriverConfig], Transport],
+                 clock: Callable[[], float]) -> None:
+        self._open_port = open_port
+        self._clock = clock
+        self._backoff = config.reconnect_min
+        self._next_try = clock()
+        self.bus: Bus | None = None
+        #: Successful opens, and those after the first (reconnects and port switches).
+        self.connects = 0
+        self.reconnects = 0
+        #: Why the last open failed ('' if none did yet).
+        self.error = ''
+
+    def connect(self, config: DriverConfig, now: float) -> bool:
+        """Open ``config``'s port if the backoff allows; True if it is open now. Never raises."""
+        if self.bus is not None:
+            return True
+        if now < self._next_try:
+            return False
+        try:
+            transport = self._open_port(config)
+        except OPEN_ERRORS as err:
+            self.error = str(err)
+            self._next_try = now + self._backoff
+            self._backoff = min(2 * self._backoff, config.reconnect_max)
+            return False
+        self._attach(transport, config)
+        return True
+
+    def drop(self) -> bool:
+        """Close the port after it failed; True if it was open. The next try waits the backoff."""
+        was_open = self.close()
+        self._next_try = self._clock() + self._backoff
+        return was_open
+
+    def close(self) -> bool:
+        """Close the port if open (never raises); True if it was."""
+        if self.bus is None:
+            return False
+        self.bus.close()
+        self.bus = None
+        return True
+
+    def switch(self, config: DriverConfig, leave: Callable[[Bus], None]) -> None:
+        """
+        Move to ``config``'s port and baud: open it, ``leave(old_bus)``, close the old one.
+
+        Raises what the opener raises (PortError for ``open_serial``) and then changes nothing.
+        """
+        transport = self._open_port(config)
+        if self.bus is not None:
+            leave(self.bus)
+            self.close()
+        self._attach(transport, config)
+
+    def retune(self, config: DriverConfig) -> None:
+        """Apply ``config``'s bus settings to the open bus and its range to the backoff."""
+        self._backoff = min(max(self._backoff, config.reconnect_min), config.reconnect_max)
+        if self.bus is not None:
+            self.bus.configure(config.bus_settings())
+
+    def _attach(self, transport: Transport, config: DriverConfig) -> None:
+        self.bus = Bus(transport, config.bus_settings(), self._clock)
+        self._backoff = config.reconnect_min
+        self.connects += 1
+        if self.connects > 1:
+            self.reconnects += 1

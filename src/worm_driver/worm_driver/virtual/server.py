@@ -83,6 +83,9 @@ class VirtualBus:
         os.set_blocking(self._wake_w, False)
         self._stopping = False
         self._thread: threading.Thread | None = None
+        #: Set to a list to log ('seen', wake-up, wire start) per chunk received and ('sent', due,
+        #: written) per reply, in clock seconds (bench/bus_rate.py --breakdown).
+        self.timing: list[tuple[str, float, float]] | None = None
 
     def __enter__(self) -> VirtualBus:
         self.start()
@@ -216,6 +219,8 @@ class VirtualBus:
         except OSError:  # BlockingIOError, InterruptedError, or the pty went away
             return
         start = max(now, self._wire_free) if self.wire_timing else now
+        if self.timing is not None:
+            self.timing.append(('seen', now, start))
         bt = self.byte_time if self.wire_timing else 0.0
         self._wire_free = start + len(data) * bt
         if self.echo:
@@ -283,13 +288,15 @@ class VirtualBus:
     def _write_due(self) -> None:
         now = self.clock()
         while self._pending and self._pending[0][0] <= now:
-            _, _, data = heapq.heappop(self._pending)
+            due, _, data = heapq.heappop(self._pending)
             if self._master is None:
                 continue
             try:
                 os.write(self._master, data)
             except OSError:
                 pass
+            if self.timing is not None:
+                self.timing.append(('sent', due, self.clock()))
 
 
 def install_signal_handlers(vbus: VirtualBus) -> None:

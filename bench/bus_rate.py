@@ -164,14 +164,15 @@ def segments(host: list[tuple[str, float, float, int]],
         'round trip', 'host write() call', 'write end -> emulator sees it',
         'emulator reply late', 'emulator write -> host read() returns',
         'host: reply -> next request')}
-    for a, b in zip(host, host[1:], strict=False):
-        if a[0] == 'read' and b[0] == 'write':
-            out['host: reply -> next request'].append(b[1] - a[2])
-        if not (a[0] == 'write' and a[3] == 6 and b[0] == 'read'):
+    for p, a, b in zip(host, host[1:], host[2:], strict=False):
+        if p[0] == 'read' and a[0] == 'write':
+            out['host: reply -> next request'].append(a[1] - p[2])
+        # A request right after a reply (not the one after the moves, which waits for them).
+        if not (p[0] == 'read' and a[0] == 'write' and a[3] == 6 and b[0] == 'read'):
             continue
         i = bisect_left(seen_at, a[1])
         if i == len(seen) or seen[i][2] != seen[i][1]:
-            continue  # the wire was busy with the moves: the request waited for them anyway
+            continue  # the emulator did not see it on an idle wire
         j = bisect_right(sent, b[2]) - 1
         out['round trip'].append(b[2] - a[1])
         out['host write() call'].append(a[2] - a[1])

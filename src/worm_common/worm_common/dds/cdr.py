@@ -148,6 +148,10 @@ class _Generator:
         if kind == Nodetype.NAME:
             lines.append(f'{ind}{self._nested(detail, 0)}({expr}, b)')
             return (1, 0)
+        return self._ser_container(kind, detail, expr, known, lines, ind)
+
+    def _ser_container(self, kind: Nodetype, detail: Any, expr: str, known: Known,
+                       lines: list[str], ind: str) -> Known:
         sub, length = detail
         v = self._var()
         lines.append(f'{ind}{v} = {expr}')
@@ -206,6 +210,10 @@ class _Generator:
         if kind == Nodetype.NAME:
             lines.append(f'{ind}{target}, p = {self._nested(detail, 1)}(d, p)')
             return (1, 0)
+        return self._des_container(kind, detail, target, known, lines, ind)
+
+    def _des_container(self, kind: Nodetype, detail: Any, target: str, known: Known,
+                       lines: list[str], ind: str) -> Known:
         sub, length = detail
         n = self._var()
         if kind == Nodetype.ARRAY:

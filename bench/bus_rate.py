@@ -8,8 +8,12 @@ those bytes at 10 bits each at 115200 baud; the goal is >= 90 % of it. Then wher
 round trip goes (timestamps around every port call here and in a traced emulator process), the
 round-trip floor of a bare pty on this machine, and the recovery time after a replug.
 
-    .venv/bin/python bench/bus_rate.py [--cycles 300] [--latency 0.0001] [--breakdown 300]
-        [--recovery 10]
+    .venv/bin/python bench/bus_rate.py [--cycles 300] [--latency 0.0001] [--poll 0.001]
+        [--breakdown 300] [--recovery 10]
+
+The emulator runs as ``worm bus emulate --wire-timing --poll 0.001`` in its own process: it polls
+for the next request for 1 ms after each reply, so it sees a request when it arrives rather than
+when a sleeping process wakes (``--poll 0`` measures the sleeping emulator).
 """
 
 from __future__ import annotations
@@ -128,11 +132,11 @@ class TimedPort:
         return data
 
 
-def serve_traced(link: str, out: str, latency: float) -> None:
+def serve_traced(link: str, out: str, latency: float, poll: float) -> None:
     """The breakdown's emulator process: wire timing on, its timing log dumped on SIGTERM."""
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    with VirtualBus(link, IDS, wire_timing=True, reply_latency=latency) as vbus:
+    with VirtualBus(link, IDS, wire_timing=True, reply_latency=latency, poll=poll) as vbus:
         vbus.timing = []
         print(link, flush=True)
         while not stop.wait(0.2):
@@ -141,11 +145,11 @@ def serve_traced(link: str, out: str, latency: float) -> None:
     Path(out).write_text(json.dumps(log), encoding='utf-8')
 
 
-def breakdown(tmp: Path, latency: float, cycles: int) -> dict[str, list[float]]:
+def breakdown(tmp: Path, latency: float, poll: float, cycles: int) -> dict[str, list[float]]:
     """Move cycles against a traced emulator; segments of the POS_READ round trips [s]."""
     link, out = tmp / 'traced', tmp / 'timing.json'
     host: list[tuple[str, float, float, int]] = []
-    with _emulator(link, latency, traced=out), \
+    with _emulator(link, latency, poll, traced=out), \
             serial.Serial(str(link), 115200, timeout=0.05) as port:
         bus = Bus(TimedPort(port, host), BusSettings(timeout=0.05, retries=0, echo=EchoMode.OFF))
         run(bus, 20, 'move')
@@ -161,8 +165,8 @@ def segments(host: list[tuple[str, float, float, int]],
     sent = [e[2] for e in emu if e[0] == 'sent']
     seen_at = [e[1] for e in seen]
     out: dict[str, list[float]] = {k: [] for k in (
-        'round trip', 'host write() call', 'write end -> emulator sees it',
-        'emulator reply late', 'emulator write -> host read() returns',
+        'round trip', 'host write() call', 'host write() returns -> emulator sees it',
+        'emulator reply late', 'emulator write() -> host read() returns',
         'host: reply -> next request')}
     for p, a, b in zip(host, host[1:], host[2:], strict=False):
         if p[0] == 'read' and a[0] == 'write':
@@ -176,8 +180,8 @@ def segments(host: list[tuple[str, float, float, int]],
         j = bisect_right(sent, b[2]) - 1
         out['round trip'].append(b[2] - a[1])
         out['host write() call'].append(a[2] - a[1])
-        out['write end -> emulator sees it'].append(seen[i][1] - a[2])
-        out['emulator write -> host read() returns'].append(b[2] - sent[j])
+        out['host write() returns -> emulator sees it'].append(seen[i][1] - a[2])
+        out['emulator write() -> host read() returns'].append(b[2] - sent[j])
     out['emulator reply late'] = [e[2] - e[1] for e in emu if e[0] == 'sent']
     return out
 
@@ -227,29 +231,35 @@ def _us(values: list[float]) -> str:
             f'{ordered[int(0.9 * (len(ordered) - 1))] * 1e6:.0f})')
 
 
-def print_breakdown(tmp: Path, latency: float, cycles: int) -> None:
+def print_breakdown(tmp: Path, latency: float, poll: float, cycles: int) -> None:
     """Where a POS_READ round trip goes, then the bare pty floor."""
     wire = wire_time(6 + 8) + latency
-    parts = breakdown(tmp, latency, cycles)
+    parts = breakdown(tmp, latency, poll, cycles)
     print(f'POS_READ round trips with an idle wire ({len(parts["round trip"])}, host calls and '
           f'emulator traced), median:')
-    print(f'  {"round trip":40} {_us(parts["round trip"])}; wire + latency {wire * 1e6:.0f} us')
+    print(f'  {"round trip":42} {_us(parts["round trip"])}; wire + latency {wire * 1e6:.0f} us')
     for name, values in parts.items():
         if name != 'round trip':
-            print(f'  {name:40} {_us(values)}')
+            print(f'  {name:42} {_us(values)}')
     floor = pty_floor(wire)
     print(f'bare pty floor (no library, responder polling, reply {wire * 1e6:.0f} us after the '
           f'request): round trip - {wire * 1e6:.0f} us = {_us(floor)}')
+    move = wire_time(cycle_bytes(False))
+    ceiling = move / (move + len(IDS) * (latency + statistics.median(floor)))
+    print(f'  so with zero library time a move cycle (5 round trips) reaches at most '
+          f'{ceiling:.1%} of the wire limit here')
 
 
 @contextlib.contextmanager
-def _emulator(link: Path, latency: float, traced: Path | None = None) -> Iterator[int]:
+def _emulator(link: Path, latency: float, poll: float,
+              traced: Path | None = None) -> Iterator[int]:
     """The virtual bus with wire timing as ``worm bus emulate`` (or traced) in its own process."""
     cmd = [sys.executable, '-c', 'import sys; from worm_common.cli import main; sys.exit(main())',
-           'bus', 'emulate', '--link', str(link), '--wire-timing', '--latency', str(latency)]
+           'bus', 'emulate', '--link', str(link), '--wire-timing', '--latency', str(latency),
+           '--poll', str(poll)]
     if traced is not None:  # the traced one writes its log when terminated: wait for it
         cmd = [sys.executable, __file__, '--serve-traced', str(link), str(traced),
-               '--latency', str(latency)]
+               '--latency', str(latency), '--poll', str(poll)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     try:
         assert proc.stdout is not None
@@ -262,12 +272,12 @@ def _emulator(link: Path, latency: float, traced: Path | None = None) -> Iterato
 
 def print_rates(link: Path, args: argparse.Namespace) -> None:
     """The cycle-rate table against the wire limit."""
-    with _emulator(link, args.latency) as pid, \
+    with _emulator(link, args.latency, args.poll) as pid, \
             serial.Serial(str(link), 115200, timeout=0.05) as port:
         bus = Bus(port, BusSettings(timeout=0.05, retries=0, echo=EchoMode.OFF))
         run(bus, 20, 'move')  # warm up
-        print(f'virtual bus, wire timing on, reply latency {args.latency * 1e3:.2f} ms, '
-              f'{args.cycles} cycles')
+        print(f'virtual bus, wire timing on, reply latency {args.latency * 1e3:.2f} ms, poll '
+              f'{args.poll * 1e3:g} ms, {args.cycles} cycles')
         print(f'{"cycle":34} {"bytes":>5} {"limit/s":>8} {"+lat/s":>7} {"got/s":>7} '
               f'{"of limit":>8} {"host CPU/cycle":>14}')
         for mode, name in (('move', '5 POS_READ + 5 MOVE_TIME_WRITE'),
@@ -292,6 +302,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--cycles', type=int, default=300)
     parser.add_argument('--latency', type=float, default=0.0001, help='virtual reply latency [s]')
+    parser.add_argument('--poll', type=float, default=0.001,
+                        help='emulator polls for the next request this long after a reply [s]')
     parser.add_argument('--breakdown', type=int, default=300, metavar='N',
                         help='trace N move cycles to show where a round trip goes (0: skip)')
     parser.add_argument('--recovery', type=int, default=10, metavar='N',
@@ -300,14 +312,14 @@ def main() -> None:
     parser.add_argument('--respond', nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.serve_traced:
-        return serve_traced(*args.serve_traced, args.latency)
+        return serve_traced(*args.serve_traced, args.latency, args.poll)
     if args.respond:
         return respond(int(args.respond[0]), float(args.respond[1]))
     print(f'{_load()} ({os.cpu_count()} CPUs)')
     with tempfile.TemporaryDirectory() as tmp:
         print_rates(Path(tmp) / 'bus', args)
         if args.breakdown:
-            print_breakdown(Path(tmp), args.latency, args.breakdown)
+            print_breakdown(Path(tmp), args.latency, args.poll, args.breakdown)
         if args.recovery:
             times = recovery(Path(tmp) / 'bus2', args.recovery)
             print(f'replug -> first complete joint state ({args.recovery} trials, port away '

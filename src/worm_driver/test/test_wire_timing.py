@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 
+import pytest
 import serial
 
 from worm_driver.protocol import Command, encode_frame, pack_params
@@ -43,10 +44,11 @@ def _reply_at(port: serial.Serial, clock: FrozenClock, times: list[float]) -> fl
     return None
 
 
+@pytest.mark.parametrize('poll', [0.0, 0.01])
 def test_a_read_after_back_to_back_writes_is_answered_at_its_exact_wire_deadline(make_vbus,
-                                                                                 wait_for):
+                                                                                 wait_for, poll):
     clock = FrozenClock()
-    vbus = make_vbus(wire_timing=True, reply_latency=LATENCY, clock=clock)
+    vbus = make_vbus(wire_timing=True, reply_latency=LATENCY, clock=clock, poll=poll)
     with serial.Serial(str(vbus.link), 115200, timeout=0.05) as port:
         moves = b''.join(_frame(i, Command.MOVE_TIME_WRITE, 500, 20) for i in range(1, 6))
         port.write(moves)
@@ -60,9 +62,11 @@ def test_a_read_after_back_to_back_writes_is_answered_at_its_exact_wire_deadline
         assert _reply_at(port, clock, at) == deadline + EPS
 
 
-def test_each_reply_of_a_sequence_comes_at_its_deadline_and_not_before(make_vbus, wait_for):
+@pytest.mark.parametrize('poll', [0.0, 0.01])
+def test_each_reply_of_a_sequence_comes_at_its_deadline_and_not_before(make_vbus, wait_for,
+                                                                       poll):
     clock = FrozenClock()
-    vbus = make_vbus(wire_timing=True, reply_latency=LATENCY, clock=clock)
+    vbus = make_vbus(wire_timing=True, reply_latency=LATENCY, clock=clock, poll=poll)
     with serial.Serial(str(vbus.link), 115200, timeout=0.05) as port:
         start = 100.0
         for n in range(1, 4):
@@ -72,3 +76,11 @@ def test_each_reply_of_a_sequence_comes_at_its_deadline_and_not_before(make_vbus
             at = [deadline - 0.0001, deadline + EPS]
             assert _reply_at(port, clock, at) == deadline + EPS
             start = deadline + EPS  # the next request is seen at once: its wire time starts here
+
+
+@pytest.mark.parametrize('poll', [-0.001, 1.5])
+def test_a_poll_window_outside_0_to_1_s_is_refused(tmp_path, poll):
+    from worm_driver.errors import EmulatorError
+    from worm_driver.virtual import VirtualBus
+    with pytest.raises(EmulatorError, match=f'poll {poll} s is outside 0..1 s'):
+        VirtualBus(tmp_path / 'bus', poll=poll)

@@ -145,7 +145,8 @@ def _emulate(args: argparse.Namespace) -> int:
     faults = parse_faults(args.fault or '')
     stop = threading.Event()
     with VirtualBus(args.link, args.ids, echo=args.echo, wire_timing=args.wire_timing,
-                    faults=faults, reply_latency=args.latency, baud=args.baud) as vbus:
+                    faults=faults, reply_latency=args.latency, baud=args.baud,
+                    poll=args.poll) as vbus:
         install_signal_handlers(vbus)
         # SIGINT and SIGTERM only set the stop: a second Ctrl-C (terminal and launcher both
         # send one) must not interrupt closing the pty.
@@ -192,6 +193,9 @@ def _add_emulate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-
     p.add_argument('--echo', action='store_true', help='echo the host bytes (one-wire adapter)')
     p.add_argument('--wire-timing', action='store_true', help='byte time and reply latency')
     p.add_argument('--latency', type=float, default=0.0001, help='reply latency [s]')
+    p.add_argument('--poll', type=float, default=0.0, metavar='S',
+                   help='poll for the next request S s after each reply instead of sleeping: '
+                        'exact request times, at a CPU cost (default 0)')
     p.add_argument('--fault', help='faults, e.g. drop=0.1,missing=3 (see docs/driver.md)')
     p.set_defaults(func=_emulate)
 

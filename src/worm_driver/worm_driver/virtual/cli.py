@@ -2,9 +2,9 @@
 ``virtual_bus``: the virtual LX-16A bus as a plain executable, for launch files.
 
 The same options as ``worm bus emulate`` (``--link PATH``, ``--ids``, ``--echo``,
-``--wire-timing``, ``--latency``, ``--baud``, ``--fault``); it prints the link path when ready,
-SIGUSR1 unplugs and SIGUSR2 replugs, SIGINT or SIGTERM stop it (exit 0). It is not a ROS node:
-a trailing ``--ros-args ...`` (launch_ros's node action appends one) is ignored.
+``--wire-timing``, ``--latency``, ``--poll``, ``--baud``, ``--fault``); it prints the link path
+when ready, SIGUSR1 unplugs and SIGUSR2 replugs, SIGINT or SIGTERM stop it (exit 0). It is not a
+ROS node: a trailing ``--ros-args ...`` (launch_ros's node action appends one) is ignored.
 """
 
 from __future__ import annotations

@@ -13,7 +13,9 @@ process, SIGUSR1 and SIGUSR2 do the same (see :func:`install_signal_handlers`).
 The wire model works on absolute times: one busy-until time for the half-duplex wire, a request's
 bytes starting when the server sees them or when the wire frees, whichever is later, so lateness
 never accumulates over back-to-back frames. A reply is written by sleeping until 0.5 ms before its
-time and polling for the rest (a few microseconds late instead of ~0.1 ms).
+time and polling for the rest (a few microseconds late instead of ~0.1 ms). With ``poll`` the
+server also polls for that long after each reply, so it sees the next request within ~10 µs
+instead of waking ~50 µs after it (and the host's write need not wake it); that costs CPU.
 """
 
 from __future__ import annotations
@@ -26,7 +28,6 @@ import select
 import signal
 import threading
 import time
-import tty
 
 from worm_common.robot import default_robot
 from worm_driver.errors import EmulatorError
@@ -34,6 +35,7 @@ from worm_driver.protocol import BROADCAST_ID, Command, Frame, MAX_ID
 from worm_driver.reader import FrameKind, FrameReader
 from worm_driver.virtual.faults import collide, Faults
 from worm_driver.virtual.model import VirtualServo
+from worm_driver.virtual.pty_link import close_linked_pty, open_linked_pty
 
 
 __all__ = ['VirtualBus', 'install_signal_handlers']
@@ -52,17 +54,22 @@ class VirtualBus:
 
     def __init__(self, link: str | Path, ids: Iterable[int] = (1, 2, 3, 4, 5), *,
                  echo: bool = False, wire_timing: bool = False, faults: Faults | None = None,
-                 reply_latency: float = 0.0001, baud: int = 115200,
+                 reply_latency: float = 0.0001, baud: int = 115200, poll: float = 0.0,
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.link = Path(link)
         ids = tuple(ids)
         if not ids or len(set(ids)) != len(ids) or not all(0 <= i <= MAX_ID for i in ids):
             raise EmulatorError(f'virtual servo IDs {ids} must be unique and in 0..{MAX_ID}')
+        if not 0.0 <= poll <= 1.0:
+            raise EmulatorError(f'virtual bus poll {poll} s is outside 0..1 s')
         self.echo = echo
         self.wire_timing = wire_timing
         self.faults = faults or Faults()
         self.reply_latency = reply_latency
         self.byte_time = 10.0 / baud
+        #: Seconds to keep polling for the next request after each reply (0: sleep in select).
+        self.poll = poll
+        self._poll_until = 0.0
         self.clock = clock
         homes = _home_positions()
         now = clock()
@@ -84,7 +91,7 @@ class VirtualBus:
         self._stopping = False
         self._thread: threading.Thread | None = None
         #: Set to a list to log ('seen', wake-up, wire start) per chunk received and ('sent', due,
-        #: written) per reply, in clock seconds (bench/bus_rate.py --breakdown).
+        #: write call) per reply, in clock seconds (bench/bus_rate.py --breakdown).
         self.timing: list[tuple[str, float, float]] | None = None
 
     def __enter__(self) -> VirtualBus:
@@ -158,28 +165,14 @@ class VirtualBus:
             pass
 
     def _open_pty(self) -> None:
-        if self.link.exists() and not self.link.is_symlink():
-            raise EmulatorError(f'{self.link} exists and is not a symlink; refusing to replace it')
-        master, slave = os.openpty()
-        tty.setraw(slave)
-        os.set_blocking(master, False)
-        tmp = self.link.with_name(f'.{self.link.name}.{os.getpid()}.tmp')
-        tmp.unlink(missing_ok=True)
-        os.symlink(os.ttyname(slave), tmp)
-        os.replace(tmp, self.link)
-        self._master, self._slave = master, slave
+        self._master, self._slave = open_linked_pty(self.link)
         self._reader.reset()
         self.plugged.set()
 
     def _close_pty(self) -> None:
         self.plugged.clear()
         if self._master is not None and self._slave is not None:
-            name = os.ttyname(self._slave)
-            if self.link.is_symlink() and os.readlink(self.link) == name:
-                self.link.unlink()
-        for fd in (self._master, self._slave):
-            if fd is not None:
-                os.close(fd)
+            close_linked_pty(self.link, self._master, self._slave)
         self._master = self._slave = None
         self._pending.clear()
 
@@ -205,11 +198,10 @@ class VirtualBus:
             self._write_due()
 
     def _select_timeout(self) -> float:
-        """Sleep until shortly before the next write is due, then poll until it is."""
-        if not self._pending:
-            return 0.1
-        due = self._pending[0][0] - self.clock()
-        return 0.0 if due <= _SPIN else min(due - _SPIN, 0.1)
+        """Sleep until shortly before the next write is due, then poll; poll after a reply."""
+        now = self.clock()
+        due = self._pending[0][0] - now if self._pending else 0.1 + _SPIN
+        return 0.0 if due <= _SPIN or now < self._poll_until else min(due - _SPIN, 0.1)
 
     def _receive(self, now: float) -> None:
         """Take the bytes the host wrote, seen at ``now``; schedule the replies."""
@@ -291,12 +283,13 @@ class VirtualBus:
             due, _, data = heapq.heappop(self._pending)
             if self._master is None:
                 continue
+            if self.timing is not None:
+                self.timing.append(('sent', due, self.clock()))
             try:
                 os.write(self._master, data)
             except OSError:
                 pass
-            if self.timing is not None:
-                self.timing.append(('sent', due, self.clock()))
+            self._poll_until = self.clock() + self.poll
 
 
 def install_signal_handlers(vbus: VirtualBus) -> None:

@@ -1,0 +1,35 @@
+"""A raw-mode pseudo-terminal whose slave is symlinked at a path (the virtual bus's port)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+import tty
+
+from worm_driver.errors import EmulatorError
+
+
+__all__ = ['close_linked_pty', 'open_linked_pty']
+
+
+def open_linked_pty(link: Path) -> tuple[int, int]:
+    """A new pty (master non-blocking, slave raw) with ``link`` pointing at its slave."""
+    if link.exists() and not link.is_symlink():
+        raise EmulatorError(f'{link} exists and is not a symlink; refusing to replace it')
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    os.set_blocking(master, False)
+    tmp = link.with_name(f'.{link.name}.{os.getpid()}.tmp')
+    tmp.unlink(missing_ok=True)
+    os.symlink(os.ttyname(slave), tmp)
+    os.replace(tmp, link)  # atomic: a client never sees the link missing or half made
+    return master, slave
+
+
+def close_linked_pty(link: Path, master: int, slave: int) -> None:
+    """Close the pty (clients' next I/O fails) and remove ``link`` if it still points at it."""
+    name = os.ttyname(slave)
+    if link.is_symlink() and os.readlink(link) == name:
+        link.unlink()
+    os.close(master)
+    os.close(slave)

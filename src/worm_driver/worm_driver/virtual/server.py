@@ -71,8 +71,7 @@ class VirtualBus:
         self.poll = poll
         self._poll_until = 0.0
         self.clock = clock
-        homes = _home_positions()
-        now = clock()
+        homes, now = _home_positions(), clock()
         self.servos = [VirtualServo.create(i, homes.get(i, 500), now) for i in ids]
         self.lock = threading.RLock()
         self.requests = 0

@@ -278,3 +278,25 @@ def test_virtual_bus_ignores_ros_args_and_stops_cleanly_on_sigint(
     bad = procs.start('bad', [VIRTUAL_BUS, '--link', link, '--fault', 'bogus=1'])
     assert bad.wait(timeout=10) == 2
     assert "virtual_bus: error: unknown fault 'bogus'" in bad.output
+
+
+def test_a_live_port_change_moves_the_node_to_the_new_bus(
+        procs: ProcessGroup, tmp_path: Path) -> None:
+    (tmp_path / 'a').mkdir()
+    (tmp_path / 'b').mkdir()
+    old_emu, old_link = start_virtual_bus(procs, tmp_path / 'a')
+    _, new_link = start_virtual_bus(procs, tmp_path / 'b')
+    bus = start_bus(procs, old_link)
+    probe = procs.python('probe', PROBE)
+    collect(probe, 'joint_states', 1, lambda r: r['name'] == NAMES)
+    switch = procs.worm('switch', 'param', 'set', '/bus', 'port', new_link)
+    assert switch.wait(timeout=20) == 0, switch.output
+    bus.wait_for(rf'bus: switched from .*{re.escape(old_link)} to .*{re.escape(new_link)}')
+    old_emu.signal(signal.SIGUSR1)  # unplug the old bus: the node must not notice
+    start = len(probe.lines)
+    after = time.monotonic()
+    collect(probe, 'joint_states', 5, lambda r: r['name'] == NAMES and r['t'] > after,
+            after=start)
+    collect(probe, '/diagnostics', 1, lambda r: r['status']['bus']['level'] == 0
+            and r['status']['bus']['values']['port'] == new_link, after=start)
+    assert 'port lost' not in bus.output

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 from pathlib import Path
 import subprocess
 import sys
@@ -57,8 +58,11 @@ def test_every_core_module_imports_without_rclpy_and_cyclonedds() -> None:
 ])
 def test_forced_runtime_that_cannot_load_fails_with_a_reason(forced: str, expected: str) -> None:
     code = BLOCKER + 'import worm_common.ros\n'
+    env = {'WORM_RUNTIME': forced, 'PATH': '/usr/bin:/bin'}
+    if 'PYTHONPATH' in os.environ:  # a sourced colcon workspace puts worm_common there
+        env['PYTHONPATH'] = os.environ['PYTHONPATH']
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                            timeout=60, env={'WORM_RUNTIME': forced, 'PATH': '/usr/bin:/bin'})
+                            timeout=60, env=env)
     assert result.returncode != 0
     assert expected in result.stderr
 

@@ -8,6 +8,7 @@ nodes on Cyclone DDS. Under rclpy it hands over to ``ros2 param`` with the same 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import shutil
 from typing import Any
@@ -87,7 +88,10 @@ def _ros2_param(args: argparse.Namespace) -> None:
     from worm_common import ros
     if ros.BACKEND != 'rclpy' or shutil.which('ros2') is None:
         return
-    argv = ['ros2', 'param', args.param_verb, '--', args.node]  # values like -2.0 stay values
+    argv = ['ros2', 'param', args.param_verb]
+    if args.param_verb != 'list':  # ros2 param list has no --timeout (Jazzy)
+        argv += ['--timeout', str(max(1, math.ceil(args.timeout)))]  # our wait for the node
+    argv += ['--', args.node]  # values like -2.0 stay values
     argv += [getattr(args, k) for k in ('name', 'value') if getattr(args, k, None) is not None]
     os.execvp('ros2', argv)
 

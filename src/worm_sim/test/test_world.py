@@ -131,3 +131,13 @@ def test_quaternion_helpers_match_pybullet(world: World) -> None:
     assert quat_mul(a, b) == pytest.approx(c.multiplyTransforms([0, 0, 0], a, [0, 0, 0], b)[1])
     rotated = c.multiplyTransforms([0, 0, 0], a, [0.1, -0.2, 0.3], [0, 0, 0, 1])[0]
     assert quat_rotate(a, (0.1, -0.2, 0.3)) == pytest.approx(rotated)
+
+
+def test_connecting_prints_nothing_on_stdout() -> None:
+    import subprocess
+    import sys
+    code = ('from worm_sim.client import connect\n'
+            'c = connect()\nc.stepSimulation()\nc.disconnect()\nprint("done")\n')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=60, check=True).stdout
+    assert out == 'done\n'  # a bare BulletClient prints 'argv[0]=' first

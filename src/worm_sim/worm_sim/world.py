@@ -14,13 +14,12 @@ import math
 from pathlib import Path
 import tempfile
 from types import TracebackType
-from typing import Any
 
 import numpy as np
 import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from worm_common.robot import default_robot, RobotParameters, Surface
+from worm_sim.client import connect
 from worm_sim.errors import ModelError, SimConfigError
 from worm_sim.scene import Box, FrictionUse, ground_mu, Scene
 from worm_sim.servo import ServoConfig, ServoDriver
@@ -45,21 +44,6 @@ def quat_rotate(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, f
     tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
     return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
             vz + w * tz + x * ty - y * tx)
-
-
-class _Client(BulletClient):  # type: ignore[misc]
-    """A BulletClient that binds each PyBullet function once, on first use.
-
-    BulletClient builds a new ``functools.partial`` on every attribute access (~1 µs, ten per
-    physics step of the twin); the bound function is kept in the instance instead. ``disconnect``
-    is not kept: BulletClient marks itself disconnected when it is looked up.
-    """
-
-    def __getattr__(self, name: str) -> Any:
-        attribute = super().__getattr__(name)
-        if name != 'disconnect':
-            self.__dict__[name] = attribute
-        return attribute
 
 
 @dataclass(frozen=True)
@@ -108,7 +92,7 @@ class World:
         self.physics = physics or PhysicsConfig()
         self.scene = scene or Scene()
         self.ground_mu = ground_mu(surface, friction)
-        self.client = _Client(pybullet.GUI if self.physics.gui else pybullet.DIRECT)
+        self.client = connect(self.physics.gui)
         self._tmp = tempfile.TemporaryDirectory(prefix='worm_sim_')
         self._steps = 0
         try:

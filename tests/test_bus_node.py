@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 NODES = Path(__file__).parent / 'nodes'
 PROBE = NODES / 'bus_probe.py'
 EMULATOR = NODES / 'bus_emulator.py'
-PARAM_CHECK = NODES / 'bus_param_check.py'
+PARAM_CHECK = NODES / 'param_check.py'
 PUB = NODES / 'control_pub.py'
 VIRTUAL_BUS = executable('virtual_bus')
 NAMES = list(default_robot().joint_names)
@@ -239,7 +239,8 @@ def test_shutdown_applies_on_shutdown_and_exits_zero(procs: ProcessGroup, tmp_pa
 
 def test_runtime_updates_of_read_only_or_invalid_parameters_are_refused(
         procs: ProcessGroup, tmp_path: Path) -> None:
-    check = procs.python('check', PARAM_CHECK, 'port="/dev/ttyUSB1"', 'watchdog_timeout=-1.0',
+    check = procs.python('check', PARAM_CHECK, 'worm_driver.bus_node:BusNode',
+                         'port="/dev/ttyUSB1"', 'watchdog_timeout=-1.0',
                          'on_timeout="drop"', 'move_time_min_ms=2000', 'watchdog_timeout=1.5',
                          'on_shutdown="unload"', '--ros-args', '-p',
                          f'port:={tmp_path / "absent"}')

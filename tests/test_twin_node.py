@@ -24,7 +24,7 @@ from worm_sim.twin_params import build
 
 NODES = Path(__file__).parent / 'nodes'
 PROBE = NODES / 'sim_probe.py'
-PARAM_CHECK = NODES / 'sim_param_check.py'
+PARAM_CHECK = NODES / 'param_check.py'
 NAMES = ['joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5']
 POSE = [0.0, 0.3, -0.3, 0.0, 0.0]
 Record = dict[str, Any]
@@ -163,7 +163,8 @@ def test_unknown_surface_fails_at_startup_with_the_reason(procs: ProcessGroup) -
 
 
 def test_runtime_updates_are_validated_and_read_only_ones_refused(procs: ProcessGroup) -> None:
-    check = procs.python('check', PARAM_CHECK, 'divergence_threshold=0.1',
+    check = procs.python('check', PARAM_CHECK, 'worm_sim.twin_node:TwinNode',
+                         'divergence_threshold=0.1',
                          'divergence_threshold=-1.0', 'publish_rate=5000.0',
                          'surface="paper"', '--ros-args', '-p', 'mode:=twin')
     assert check.wait() == 0, check.output

@@ -15,8 +15,9 @@ import sys
 import threading
 import time
 
+from orders import spin_with_orders
+
 from worm_common import messages, ros
-from worm_common.node_main import spin_node
 
 
 class GaitProbe(ros.Node):
@@ -68,21 +69,8 @@ class GaitProbe(ros.Node):
         self.emit({'published': order})
 
 
-def read_orders(node: GaitProbe, path: str) -> None:
-    with open(path, encoding='utf-8') as fifo:
-        for line in fifo:
-            if line.strip():
-                node.publish(line)
-
-
 def main(args=None) -> None:
-    def make() -> GaitProbe:
-        node = GaitProbe()
-        paths = [a for a in sys.argv[1:2] if a != '--ros-args']
-        if paths:
-            threading.Thread(target=read_orders, args=(node, paths[0]), daemon=True).start()
-        return node
-    spin_node(make, args)
+    spin_with_orders(GaitProbe, lambda node, line: node.publish(line), args)
 
 
 if __name__ == '__main__':

@@ -19,8 +19,9 @@ import sys
 import threading
 import time
 
+from orders import spin_with_orders
+
 from worm_common import messages, ros
-from worm_common.node_main import spin_node
 
 
 def _stamp(msg) -> float:
@@ -112,21 +113,8 @@ class SystemProbe(ros.Node):
         self.emit({'published': order, 'subscribers': pub.get_subscription_count()})
 
 
-def read_orders(node: SystemProbe, path: str) -> None:
-    with open(path, encoding='utf-8') as fifo:
-        for line in fifo:
-            if line.strip():
-                node.publish(json.loads(line))
-
-
 def main(args=None) -> None:
-    def make() -> SystemProbe:
-        node = SystemProbe()
-        paths = [a for a in sys.argv[1:2] if a != '--ros-args']
-        if paths:
-            threading.Thread(target=read_orders, args=(node, paths[0]), daemon=True).start()
-        return node
-    spin_node(make, args)
+    spin_with_orders(SystemProbe, lambda node, line: node.publish(json.loads(line)), args)
 
 
 if __name__ == '__main__':

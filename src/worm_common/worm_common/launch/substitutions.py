@@ -58,18 +58,22 @@ class _Parser:
                            f'{what}')
 
     def template(self, quote: str | None) -> Template:
+        return self._scan(quote or '', quote)
+
+    def _scan(self, stops: str, quote: str | None) -> Template:
+        """Text and substitutions up to the first unescaped character of ``stops`` (or the end)."""
         parts: list[str | Substitution] = []
         buf: list[str] = []
         while self.pos < len(self.text):
             char = self.text[self.pos]
-            if quote is not None and char == quote:
-                break
             if char == '\\' and self.pos + 1 < len(self.text):
                 buf.append(self.text[self.pos + 1])
                 self.pos += 2
             elif self.text.startswith('$(', self.pos):
                 _flush(buf, parts)
                 parts.append(self.substitution(quote))
+            elif char in stops:
+                break
             else:
                 buf.append(char)
                 self.pos += 1
@@ -100,26 +104,10 @@ class _Parser:
                 raise self.fail(f'unterminated {closing}-quoted argument')
             self.pos += 1
             return value
-        parts: list[str | Substitution] = []
-        buf: list[str] = []
-        stops = ' ()' + ('\'"' if quote is None else quote)
-        while self.pos < len(self.text):
-            char = self.text[self.pos]
-            if char == '\\' and self.pos + 1 < len(self.text):
-                buf.append(self.text[self.pos + 1])
-                self.pos += 2
-            elif self.text.startswith('$(', self.pos):
-                _flush(buf, parts)
-                parts.append(self.substitution(quote))
-            elif char in stops:
-                break
-            else:
-                buf.append(char)
-                self.pos += 1
-        _flush(buf, parts)
+        parts = self._scan(' ()' + ('\'"' if quote is None else quote), quote)
         if not parts:
             raise self.fail('empty argument')
-        return tuple(parts)
+        return parts
 
 
 def _flush(buf: list[str], parts: list[str | Substitution]) -> None:

@@ -40,55 +40,52 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
-def _plot_joints(j: JointComparison, a: str, b: str, out: Path) -> list[Path]:
-    t = j.t - j.t[0]
-    fig, axes = _joint_axes(len(j.names), f'{a} (a) and {b} (b)')
-    for k, (ax, name) in enumerate(zip(axes, j.names, strict=True)):
-        ax.plot(t, np.degrees(j.a[:, k]), label='a', lw=1.2)
-        ax.plot(t, np.degrees(j.b[:, k]), label='b', lw=1.0, ls='--')
+def _joint_figure(path: Path, title: str, names: tuple[str, ...] | list[str], t: np.ndarray,
+                  curves: list[tuple[np.ndarray, dict[str, object]]],
+                  zero_line: bool = False) -> Path:
+    """One row per joint: each curve (radians, one column per joint; plot style) in degrees."""
+    fig, axes = _joint_axes(len(names), title)
+    for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
+        for values, style in curves:
+            ax.plot(t, np.degrees(values[:, k]), **style)
+        if zero_line:
+            ax.axhline(0, color='k', lw=0.5)
         ax.set_ylabel(f'{name} [°]')
         ax.grid(alpha=0.3)
-    axes[0].legend(loc='upper right', fontsize=8)
+    if any('label' in style for _, style in curves):
+        axes[0].legend(loc='upper right', fontsize=8)
     axes[-1].set_xlabel('time [s]')
-    paths = [_save(fig, out / 'joints.png')]
+    return _save(fig, path)
+
+
+def _plot_joints(j: JointComparison, a: str, b: str, out: Path) -> list[Path]:
+    t = j.t - j.t[0]
     shifted = np.full_like(j.b, np.nan)
     for k in range(j.b.shape[1]):
         ok = np.isfinite(j.b[:, k])
         if ok.sum() >= 2:
             shifted[:, k] = np.interp(j.t - j.lag.lag, j.t[ok], j.b[ok, k],
                                       left=np.nan, right=np.nan)
-    fig, axes = _joint_axes(len(j.names), f'error b − a (lag {j.lag.lag * 1e3:.1f} ms)')
-    for k, (ax, name) in enumerate(zip(axes, j.names, strict=True)):
-        ax.plot(t, np.degrees(j.error[:, k]), lw=1.0, label='raw')
-        ax.plot(t, np.degrees(shifted[:, k] - j.a[:, k]), lw=1.0, label='lag removed')
-        ax.axhline(0, color='k', lw=0.5)
-        ax.set_ylabel(f'{name} [°]')
-        ax.grid(alpha=0.3)
-    axes[0].legend(loc='upper right', fontsize=8)
-    axes[-1].set_xlabel('time [s]')
-    return paths + [_save(fig, out / 'joint_errors.png')]
+    return [
+        _joint_figure(out / 'joints.png', f'{a} (a) and {b} (b)', j.names, t,
+                      [(j.a, {'label': 'a', 'lw': 1.2}),
+                       (j.b, {'label': 'b', 'lw': 1.0, 'ls': '--'})]),
+        _joint_figure(out / 'joint_errors.png', f'error b − a (lag {j.lag.lag * 1e3:.1f} ms)',
+                      j.names, t, [(j.error, {'lw': 1.0, 'label': 'raw'}),
+                                   (shifted - j.a, {'lw': 1.0, 'label': 'lag removed'})],
+                      zero_line=True)]
 
 
 def _plot_controller(label: str, c: ControllerMetrics, out: Path) -> list[Path]:
     t = c.t - c.t[0]
     stem = f'controller_{c.law or "unnamed"}' + (f'_{label}' if label != 'a' else '')
-    fig, axes = _joint_axes(len(c.names), f'{c.law.upper()} controller: trajectory ({label})')
-    for k, (ax, name) in enumerate(zip(axes, c.names, strict=True)):
-        ax.plot(t, np.degrees(c.desired[:, k]), label='desired', lw=1.2)
-        ax.plot(t, np.degrees(c.measured[:, k]), label='measured', lw=1.0, ls='--')
-        ax.set_ylabel(f'{name} [°]')
-        ax.grid(alpha=0.3)
-    axes[0].legend(loc='upper right', fontsize=8)
-    axes[-1].set_xlabel('time [s]')
-    paths = [_save(fig, out / f'{stem}.png')]
-    fig, axes = _joint_axes(len(c.names), f'{c.law.upper()} controller: error ({label})')
-    for k, (ax, name) in enumerate(zip(axes, c.names, strict=True)):
-        ax.plot(t, np.degrees(c.error[:, k]), lw=1.0, color='tab:red')
-        ax.axhline(0, color='k', lw=0.5)
-        ax.set_ylabel(f'{name} [°]')
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel('time [s]')
-    return paths + [_save(fig, out / f'{stem}_error.png')]
+    return [
+        _joint_figure(out / f'{stem}.png', f'{c.law.upper()} controller: trajectory ({label})',
+                      c.names, t, [(c.desired, {'label': 'desired', 'lw': 1.2}),
+                                   (c.measured, {'label': 'measured', 'lw': 1.0, 'ls': '--'})]),
+        _joint_figure(out / f'{stem}_error.png', f'{c.law.upper()} controller: error ({label})',
+                      c.names, t, [(c.error, {'lw': 1.0, 'color': 'tab:red'})],
+                      zero_line=True)]
 
 
 def _plot_displacement(disps: dict[str, Displacement], out: Path) -> Path:

@@ -92,11 +92,15 @@ def plan_cycle(eta: float, phase_time: float, robot: RobotParameters | None = No
         return CyclePlan(eta, phase_time, heading, ik.hump_angle, (), None, False,
                          f'phase time {phase_time} s must be finite and > 0')
     poses = cycle_poses(ik.hump_angle, robot.n_joints, heading)
-    phases = _phases(poses, phase_time, robot, heading, profile, Transition(transition))
-    if isinstance(phases, str):
-        return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, None, False,
-                         f'step length η = {eta} m: {phases}')
-    traj = Trajectory(phase_names(poses), phases)
+    names = phase_names(poses)
+    if Transition(transition) is Transition.JOINT:
+        traj = Trajectory.through([p.angles for p in poses], names, phase_time, profile)
+    else:
+        phases = _anchored_phases(poses, phase_time, robot, heading, profile)
+        if isinstance(phases, str):
+            return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, None, False,
+                             f'step length η = {eta} m: {phases}')
+        traj = Trajectory(names, phases)
     speed = check_speed(traj, robot)
     if not speed.ok:
         return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, None, False,
@@ -104,18 +108,14 @@ def plan_cycle(eta: float, phase_time: float, robot: RobotParameters | None = No
     return CyclePlan(eta, phase_time, heading, ik.hump_angle, poses, traj, True)
 
 
-def _phases(poses: tuple[KeyPose, ...], phase_time: float, robot: RobotParameters,
-            heading: Direction, profile: Profile,
-            transition: Transition) -> tuple[Phase, ...] | str:
-    """One phase per pair of key poses (see :mod:`worm_gait.transitions`), or why not."""
+def _anchored_phases(poses: tuple[KeyPose, ...], phase_time: float, robot: RobotParameters,
+                     heading: Direction, profile: Profile) -> tuple[Phase, ...] | str:
+    """The anchored phases of :mod:`worm_gait.transitions` between the key poses, or why not."""
     angles = [np.array(p.angles) for p in poses]
-    uniform = [Segment.between(a, b, phase_time, profile)
-               for a, b in zip(angles, angles[1:], strict=False)]
-    if transition is Transition.JOINT:
-        return tuple(uniform)
-    phases: list[Phase] = [uniform[0]]
+    phases: list[Phase] = [Segment.between(angles[0], angles[1], phase_time, profile)]
+    limits = robot.limits()
     for a, b in zip(angles[1:-2], angles[2:-1], strict=True):
-        shift = shift_phase(a, b, phase_time, robot.pitch, robot.limits(), profile)
+        shift = shift_phase(a, b, phase_time, robot.pitch, limits, profile)
         if isinstance(shift, str):
             return shift
         phases.append(shift)

@@ -168,8 +168,8 @@ def unroll_phase(q0: Sequence[float], duration: float, groups: Sequence[Sequence
     begins = [g * (1.0 - window) / (count - 1) if count > 1 else 0.0 for g in range(count)]
     span = window if count > 1 else 1.0
     edges = np.unique(np.concatenate([[0.0, 1.0], begins, np.add(begins, span)]))
-    q, qd, qdd = (np.tile(start, (edges.size, 1)) for _ in range(3))
-    qd[:], qdd[:] = 0.0, 0.0
+    q = np.tile(start, (edges.size, 1))
+    qd, qdd = np.zeros_like(q), np.zeros_like(q)
     for begin, joints in zip(begins, groups, strict=True):
         local = np.clip((edges - begin) / span, 0.0, 1.0)
         sig, dsig, ddsig = _timing(profile, local)

@@ -111,7 +111,9 @@ def read_bag(path: str | Path, topics: set[str]) -> BagData:
             types = {c.topic: c.msgtype for c in reader.connections}
             wanted = [c for c in reader.connections if c.topic in topics]
             messages: dict[str, list[tuple[int, Any]]] = {t: [] for t in topics}
-            for conn, stamp, raw in reader.messages(connections=wanted):
+            # No connection asked for: rosbags would read every message (an empty list means
+            # all); ``require`` then says which topics the bag has.
+            for conn, stamp, raw in reader.messages(connections=wanted) if wanted else ():
                 messages[conn.topic].append((stamp, reader.deserialize(raw, conn.msgtype)))
     except (AnyReaderError, ReaderError, OSError, KeyError, ValueError) as err:
         raise BagReadError(f'cannot read bag {path}: {err}') from err

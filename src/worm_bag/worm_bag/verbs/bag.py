@@ -105,14 +105,20 @@ def stop_on_signals(stop: threading.Event) -> Iterator[None]:
             signal.signal(s, h)
 
 
-def record_with(source: MessageSource, args: argparse.Namespace) -> int:
-    """Record from ``source`` until SIGINT/SIGTERM; the bag is closed cleanly either way."""
+def open_recorder(args: argparse.Namespace) -> BagRecorder:
+    """The bag of ``args`` created (an existing output directory is refused here)."""
     out = args.output or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
-    recorder = BagRecorder(out, args.storage, flush_period=args.flush_period,
-                           fsync=args.fsync).open()
+    return BagRecorder(out, args.storage, flush_period=args.flush_period,
+                       fsync=args.fsync).open()
+
+
+def record_with(source: MessageSource, args: argparse.Namespace,
+                recorder: BagRecorder | None = None, stop: threading.Event | None = None) -> int:
+    """Record from ``source`` until SIGINT/SIGTERM; the bag is closed cleanly either way."""
+    recorder = open_recorder(args) if recorder is None else recorder
     session = RecordSession(recorder, source, tuple(args.topics), args.all)
-    stop = threading.Event()
-    print(f'recording to {out} ({args.storage}); Ctrl-C to stop', file=sys.stderr)
+    stop = threading.Event() if stop is None else stop
+    print(f'recording to {recorder.path} ({args.storage}); Ctrl-C to stop', file=sys.stderr)
     if session.waiting_for():
         print('waiting for: ' + ', '.join(session.waiting_for()), file=sys.stderr)
     with stop_on_signals(stop):
@@ -130,7 +136,19 @@ def _record(args: argparse.Namespace) -> int:
               f'subscription source ({SOURCE_GROUP} entry point); none is installed yet',
               file=sys.stderr)
         return 2
-    return record_with(factory(args), args)
+    stop = threading.Event()
+    with stop_on_signals(stop):  # from here on a signal asks to stop: the bag gets closed
+        # The bag first: an existing output directory is refused before the DDS set-up.
+        recorder = open_recorder(args)
+        try:
+            source = None if stop.is_set() else factory(args)
+        except BaseException:
+            recorder.close()
+            raise
+        if source is None:
+            recorder.close()
+            return 0
+        return record_with(source, args, recorder, stop)
 
 
 def _add_calibrate(sub: Any) -> None:

@@ -204,10 +204,21 @@ def test_writes_wait_for_their_echo_only_in_echo_on_mode(make_bus):
     assert quiet.counters.missing_echoes == 1
 
 
-def test_echo_off_mode_on_an_echoing_line_still_finds_the_reply_but_counts_garbage(make_bus):
-    bus, _ = make_bus(mode=EchoMode.OFF, echo=True, retries=0)
+def test_echo_off_mode_on_an_echoing_line_finds_the_reply_and_names_the_echo(make_bus):
+    bus, _ = make_bus(mode=EchoMode.OFF, echo=True, retries=0, ids=(1, 2))
     assert Servo(bus, 1).position() == 498
-    assert bus.counters.frame_errors >= 1 and bus.counters.echoes == 0
+    assert bus.counters.stray_echoes == 1 and bus.counters.frame_errors == 0
+    with pytest.raises(ServoNotFoundError, match=r'no reply .*the adapter echoes; set echo on'):
+        Servo(bus, 6).position()
+    result = scan(bus, range(0, 7), timeout=0.01, retries=0)
+    assert result.present == (1, 2) and result.duplicates == ()
+
+
+@pytest.mark.parametrize('mode', [EchoMode.ON, EchoMode.AUTO])
+def test_an_unanswered_read_on_an_echoing_line_is_no_reply_not_incomplete(make_bus, mode):
+    bus, _ = make_bus(mode=mode, echo=True, retries=0, timeout=0.01)
+    with pytest.raises(ServoNotFoundError, match='servo 6: no reply to POS_READ'):
+        bus.transact(6, Command.POS_READ)
 
 
 def test_echo_auto_mode_works_without_echo(make_bus):

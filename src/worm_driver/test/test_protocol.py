@@ -2,9 +2,10 @@ import math
 
 import pytest
 
-from worm_driver.errors import ChecksumError, FrameError, ProtocolError
+from worm_driver.errors import ChecksumError, FrameError, ImplausibleReplyError, ProtocolError
 from worm_driver.protocol import (
     BROADCAST_ID,
+    check_plausible,
     checksum,
     Command,
     decode_frame,
@@ -103,6 +104,41 @@ def test_decode_refuses_a_bad_checksum_naming_both_values():
 def test_decode_refuses_malformed_frames(wire, match):
     with pytest.raises(FrameError, match=match):
         decode_frame(_hex(wire))
+
+
+def _frame(servo_id: int, number: int, params: bytes) -> bytes:
+    body = bytes((servo_id, len(params) + 3, number)) + params
+    return b'\x55\x55' + body + bytes((checksum(body),))
+
+
+@pytest.mark.parametrize(('wire', 'reply', 'match'), [
+    (_frame(255, 28, b'\xf4\x01'), None, 'servo ID 255 is outside 0..254'),
+    (_frame(1, 28, b'\xf4\x01\x00\x00'), None, r'Length 7 is wrong for POS_READ \(allowed'),
+    (_frame(1, 28, b''), True, r'Length 3 is wrong for POS_READ \(allowed \[5\]'),
+    (_frame(1, 1, b'\xf4\x01'), None, r'Length 5 is wrong for MOVE_TIME_WRITE'),
+])
+def test_decode_refuses_id_255_and_lengths_wrong_for_the_command(wire, reply, match):
+    with pytest.raises(FrameError, match=match):
+        decode_frame(wire, reply)
+
+
+def test_decode_accepts_both_directions_unless_told_one():
+    assert decode_frame(_frame(1, 28, b''), reply=False) == Frame(1, C.POS_READ)
+    assert decode_frame(_frame(254, 14, b'')).servo_id == 254
+
+
+@pytest.mark.parametrize(('params', 'ok'), [
+    (b'\xf4\x01', True), (b'\x0c\xfe', True),      # 500, -500
+    (b'\x55\x55', False), (b'\x33\x55', False),     # 21845, 21811: phantom values
+    (b'\x0b\xfe', False),                         # -501
+])
+def test_pos_read_values_outside_what_a_servo_reports_are_implausible(params, ok):
+    frame = Frame(1, C.POS_READ, params)
+    if ok:
+        assert check_plausible(frame) == frame.values()
+    else:
+        with pytest.raises(ImplausibleReplyError, match='POS_READ reply .* is impossible'):
+            check_plausible(frame)
 
 
 def test_pack_refuses_values_out_of_the_field_range():

@@ -6,6 +6,7 @@ from worm_driver.errors import ChecksumError, FrameError, ProtocolError, Truncat
 from worm_driver.protocol import (
     BROADCAST_ID,
     Command,
+    decode_frame,
     encode_frame,
     Frame,
     is_read,
@@ -39,7 +40,44 @@ def _all(reader: FrameReader, data: bytes, chunk: int = 0) -> list[Frame]:
     for piece in pieces:
         reader.feed(piece)
         out += reader.drain()[0]
-    return out
+    return out + reader.drain(final=True)[0]
+
+
+def _split(data: bytes, cuts: list[int]) -> list[bytes]:
+    points = sorted({c % (len(data) + 1) for c in cuts} | {0, len(data)})
+    return [data[a:b] for a, b in zip(points, points[1:], strict=False)]
+
+
+def _decoded(kind: FrameKind, pieces: list[bytes]) -> list[Frame]:
+    """Frames of a stream fed in ``pieces``, drained after each and finally at its end."""
+    reader = FrameReader(kind)
+    out: list[Frame] = []
+    for piece in pieces:
+        reader.feed(piece)
+        out += reader.drain()[0]
+    return out + reader.drain(final=True)[0]
+
+
+@st.composite
+def streams(draw: st.DrawFn) -> bytes:
+    """Valid replies, truncated and bit-flipped ones, echoed requests and garbage, mixed."""
+    parts: list[bytes] = []
+    for _ in range(draw(st.integers(1, 10))):
+        kind = draw(st.sampled_from(['reply', 'truncated', 'reply', 'truncated', 'corrupt',
+                                     'echo', 'garbage']))
+        wire = draw(replies()).encode()
+        if kind == 'truncated':  # mostly cut after the command byte, where phantoms start
+            cut = st.sampled_from([1, 5, len(wire) - 1]) | st.integers(1, len(wire) - 1)
+            wire = wire[:draw(cut)]
+        elif kind == 'corrupt':
+            at = draw(st.integers(0, len(wire) - 1))
+            wire = wire[:at] + bytes((wire[at] ^ 1 << draw(st.integers(0, 7)),)) + wire[at + 1:]
+        elif kind == 'echo':
+            wire = draw(requests()).encode()
+        elif kind == 'garbage':
+            wire = draw(st.binary(max_size=6).map(lambda b: b.replace(b'\xaa', b'\x55')))
+        parts.append(wire)
+    return b''.join(parts)
 
 
 @settings(max_examples=300, deadline=None)
@@ -79,6 +117,41 @@ def test_a_valid_frame_after_a_truncated_one_is_never_lost(garbage, cut, frame):
 def test_back_to_back_frames_round_trip_in_any_chunking(frames, chunk):
     wire = b''.join(f.encode() for f in frames)
     assert _all(FrameReader(FrameKind.REQUEST), wire, chunk) == frames
+
+
+@settings(max_examples=3000, deadline=None)
+@given(streams(), st.lists(st.integers(0, 200), max_size=12),
+       st.sampled_from([FrameKind.REPLY, FrameKind.ANY]))
+def test_the_frames_read_are_the_same_for_every_chunking_of_the_stream(data, cuts, kind):
+    # byte by byte is the chunking that completes a phantom before the frame inside it arrives
+    whole = _decoded(kind, [data])
+    assert _decoded(kind, [data[i:i + 1] for i in range(len(data))]) == whole
+    assert _decoded(kind, _split(data, cuts)) == whole
+
+
+@pytest.mark.parametrize('servo_id, cut', [
+    (26, '55 55 1a 05 1c'),      # the issue's phantom 55 55 1a 05 1c 55 55 1a: POS_READ 21845
+    (1, '55 55 01 05 1c 33'),    # a 6-byte cut whose low byte is 0x33: phantom 21811
+])
+def test_a_cut_frame_and_the_next_one_in_two_chunks_give_the_real_frame(servo_id, cut):
+    real = encode_frame(servo_id, Command.POS_READ, b'\xf4\x01')
+    wire = bytes.fromhex(cut) + real
+    assert decode_frame(wire[:8]).params[1] == 0x55  # the first 8 bytes check out as a frame
+    reader = FrameReader()
+    reader.feed(wire[:8])
+    assert reader.drain()[0] == [] and reader.holding
+    reader.feed(wire[8:])
+    assert reader.drain()[0] == [Frame(servo_id, Command.POS_READ, b'\xf4\x01')]
+
+
+def test_a_held_frame_is_accepted_when_the_stream_ends():
+    # a valid reply whose checksum byte is 0x55 could start a header: held, then accepted
+    wire = encode_frame(137, Command.POS_READ, bytes((0x00, 0x00)))
+    assert wire[-1] == 0x55
+    reader = FrameReader()
+    reader.feed(wire)
+    assert reader.next_frame() is None and reader.holding
+    assert reader.next_frame(final=True) == Frame(137, Command.POS_READ, b'\x00\x00')
 
 
 def test_reader_skips_a_late_byte_and_keeps_the_next_reply():

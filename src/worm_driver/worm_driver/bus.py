@@ -2,13 +2,14 @@
 One LX-16A bus over an injected transport: request/response under a lock, echo handling, retries.
 
 The transport is a pyserial port or anything with ``read(n)``, ``write(data)``, a ``timeout``
-attribute and, optionally, ``reset_input_buffer()`` and ``close()``. Each read flushes the input,
-writes the request and waits for the matching reply (a write reads nothing, so it flushes only
-when it must wait for its echo: the next read flushes anyway); an attempt is bounded by
-twice its timeout and the number of attempts by ``retries + 1``. Echo handling: ``off`` (the
-Hiwonder USB board), ``on`` (one-wire adapters: the host hears its own request before the reply,
-and writes wait for their echo) or ``auto`` (a received frame byte-identical to a request just sent
-is dropped as an echo). Every failure is a typed :class:`BusError` and is counted.
+attribute and, optionally, ``reset_input_buffer()`` and ``close()``. A read flushes the input,
+writes the request and waits for the matching reply (writes flush only when they wait for their
+echo); an attempt lasts what the measured reply times allow (:class:`ReplyTimer`, at most
+``timeout``) and ends at once when a complete reply came bad; at most ``retries + 1`` attempts.
+A reply no servo could send (:data:`~worm_driver.protocol.PLAUSIBLE`) is refused. Echo: ``off``
+(Hiwonder USB board: an echo heard anyway is named in errors), ``on`` (one-wire adapters; writes
+wait for their echo) or ``auto`` (a frame byte-identical to a request just sent is an echo).
+Every failure is a typed :class:`BusError` and is counted.
 """
 
 from __future__ import annotations
@@ -18,13 +19,23 @@ from collections.abc import Callable, Sequence
 import threading
 import time
 
-from worm_driver.bus_types import BusCounters, BusSettings, Collected, EchoMode, Transport
+from worm_driver.bus_types import (
+    attempt_failure,
+    BusCounters,
+    BusSettings,
+    Collected,
+    ECHO_NOTE,
+    EchoMode,
+    ReplyTimer,
+    Transport,
+)
 from worm_driver.errors import (
     BusError,
     BusTimeoutError,
     ChecksumError,
     CorruptReplyError,
     FrameError,
+    ImplausibleReplyError,
     PortError,
     ProtocolError,
     ServoNotFoundError,
@@ -32,6 +43,7 @@ from worm_driver.errors import (
 )
 from worm_driver.protocol import (
     BROADCAST_ID,
+    check_plausible,
     Command,
     encode_frame,
     Frame,
@@ -67,9 +79,15 @@ class Bus:
         self._reader = self._new_reader()
         self._sent: deque[bytes] = deque(maxlen=16)
         self._timeout_set: float | None = None
+        self._timer = ReplyTimer()
         #: The errors of the failed attempts of the last :meth:`transact` (empty if its first
         #: attempt succeeded), so a caller can tell timeouts from bad replies per servo.
         self.last_failures: tuple[BusError, ...] = ()
+
+    @property
+    def reply_timeout(self) -> float:
+        """The timeout the next read attempt gets (see :class:`ReplyTimer`)."""
+        return self._timer.timeout(self.settings)
 
     def configure(self, settings: BusSettings) -> None:
         """Use new timeout, retries and echo settings from the next transaction on."""
@@ -78,9 +96,8 @@ class Bus:
             self._reader = self._new_reader()
 
     def _new_reader(self) -> FrameReader:
-        """Echo off accepts only reply-shaped frames; otherwise echoes must be recognised too."""
-        off = self.settings.echo is EchoMode.OFF
-        return FrameReader(FrameKind.REPLY if off else FrameKind.ANY)
+        """Request-shaped frames are read too, so an echo is recognised (even in echo off)."""
+        return FrameReader(FrameKind.ANY)
 
     def write(self, servo_id: int, command: Command, *values: int) -> None:
         """Send a command that gets no reply (a write, or anything to the broadcast ID)."""
@@ -117,7 +134,7 @@ class Bus:
         if servo_id == BROADCAST_ID and command is not Command.ID_READ:
             raise BusError(f'{command.name} to the broadcast ID gets no reply')
         request = encode_frame(servo_id, command)
-        timeout = self.settings.timeout if timeout is None else timeout
+        timeout = self._timer.timeout(self.settings) if timeout is None else timeout
         retries = self.settings.retries if retries is None else retries
         errors: list[BusError] = []
         with self._lock:
@@ -132,9 +149,10 @@ class Bus:
                     self.last_failures = tuple(errors)
         if all(type(e) is ServoNotFoundError for e in errors):
             self.counters.not_found += 1
+            note = ECHO_NOTE if ECHO_NOTE in str(errors[-1]) else ''
             raise ServoNotFoundError(
                 f'servo {servo_id}: no reply to {command.name} in {len(errors)} attempt(s) '
-                f'of {timeout * 1000:.0f} ms')
+                f'of {timeout * 1000:.0f} ms{note}')
         raise errors[-1]
 
     def collect(self, servo_id: int, command: Command, window: float) -> Collected:
@@ -169,43 +187,49 @@ class Bus:
 
     def _attempt(self, request: bytes, servo_id: int, command: Command, timeout: float) -> Frame:
         self._flush()
+        sent = self._clock()
         self._send(request)
         self.counters.requests += 1
         want = frame_length(reply_length(command))
         if self.settings.echo is EchoMode.ON:
             want += len(request)
         seen = Collected()
-        deadline = self._clock() + timeout
-        unexpected = 0
         skipped = self._reader.skipped_bytes
-        while (frame := self._next_frame(deadline, want, seen)) is not None:
-            if self._is_echo(frame):
+        while (frame := self._next_frame(sent + timeout, want, seen, skipped)) is not None:
+            if self._is_echo(frame, seen):
                 continue
             if ((frame.servo_id == servo_id or servo_id == BROADCAST_ID)
                     and frame.command is command
                     and len(frame.params) + 3 == reply_length(command)):
+                try:
+                    check_plausible(frame)
+                except ImplausibleReplyError:
+                    self.counters.implausible += 1
+                    seen.implausible += 1
+                    continue
                 self.counters.replies += 1
+                self._timer.record(self._clock() - sent)
                 return frame
-            unexpected += 1
+            seen.unexpected += 1
             self.counters.unexpected += 1
         self.counters.timeouts += 1
-        what = f'servo {servo_id} {command.name}'
-        garbage = self._reader.skipped_bytes - skipped
-        if seen.corrupt or garbage:
-            raise CorruptReplyError(f'{what}: {seen.corrupt} corrupt frame(s) and {garbage} '
-                                    'stray byte(s), no valid reply (two servos on one ID?)')
-        if unexpected:
-            raise UnexpectedReplyError(f'{what}: {unexpected} reply(ies) from another ID or '
-                                       'command, none matching')
-        if seen.received_bytes:
-            raise BusTimeoutError(f'{what}: reply incomplete after {timeout * 1000:.0f} ms')
-        raise ServoNotFoundError(f'{what}: no reply within {timeout * 1000:.0f} ms')
+        raise attempt_failure(f'servo {servo_id} {command.name}', seen, timeout,
+                              self._reader.skipped_bytes - skipped,
+                              self.settings.echo is EchoMode.OFF)
 
-    def _next_frame(self, deadline: float, want: int, seen: Collected) -> Frame | None:
-        """Next frame from the port before ``deadline``; protocol errors are counted."""
+    def _next_frame(self, deadline: float, want: int, seen: Collected,
+                    skipped: int | None = None) -> Frame | None:
+        """
+        Next frame from the port before ``deadline``; protocol errors are counted.
+
+        With ``skipped`` (the reader's skipped bytes when the request went out), it gives up as
+        soon as ``want`` bytes came and were bad (corrupt, stray or implausible) with nothing
+        left pending: a complete reply with a bad checksum is retried at once.
+        """
+        final = False
         while True:
             try:
-                frame = self._reader.next_frame()
+                frame = self._reader.next_frame(final)
             except ChecksumError:
                 self.counters.checksum_errors += 1
                 seen.corrupt += 1
@@ -214,19 +238,36 @@ class Bus:
                 self.counters.frame_errors += 1
                 seen.corrupt += 1
                 continue
-            if frame is not None:
+            if frame is not None or final:
                 return frame
+            if skipped is not None and self._spoilt(want, seen, skipped):
+                return None
             remaining = deadline - self._clock()
             if remaining <= 0:
-                return None
+                final = True  # nothing more will come: a held frame is accepted
+                continue
             data = self._read(max(1, want - self._reader.buffered), remaining)
             seen.received_bytes += len(data)
             self._reader.feed(data)
 
-    def _is_echo(self, frame: Frame) -> bool:
-        if self.settings.echo is EchoMode.OFF or frame.encode() not in self._sent:
+    def _spoilt(self, want: int, seen: Collected, skipped: int) -> bool:
+        """A reply's worth of bytes came, something was bad, and nothing may still complete."""
+        bad = seen.corrupt or seen.implausible or self._reader.skipped_bytes > skipped
+        return bool(bad) and seen.received_bytes >= want and self._reader.buffered <= 1 \
+            and not self._reader.holding
+
+    def _is_echo(self, frame: Frame, seen: Collected | None = None) -> bool:
+        """A frame byte-identical to one just sent (in echo off too: it is named in errors)."""
+        wire = frame.encode()
+        off = self.settings.echo is EchoMode.OFF
+        if wire not in (list(self._sent)[-1:] if off else self._sent):
             return False
-        self.counters.echoes += 1
+        if off:
+            self.counters.stray_echoes += 1
+        else:
+            self.counters.echoes += 1
+        if seen is not None:
+            seen.echo_bytes += len(wire)
         return True
 
     def _await_echo(self, request: bytes) -> None:

@@ -10,11 +10,19 @@ from dataclasses import asdict, dataclass, field
 from enum import Enum
 from typing import Protocol
 
-from worm_driver.errors import DriverConfigError
+from worm_driver.errors import (
+    BusError,
+    BusTimeoutError,
+    CorruptReplyError,
+    DriverConfigError,
+    ServoNotFoundError,
+    UnexpectedReplyError,
+)
 from worm_driver.protocol import Frame
 
 
-__all__ = ['BusCounters', 'BusSettings', 'Collected', 'EchoMode', 'Transport']
+__all__ = ['BusCounters', 'BusSettings', 'Collected', 'EchoMode', 'ReplyTimer', 'Transport',
+           'ECHO_NOTE', 'attempt_failure']
 
 
 class Transport(Protocol):
@@ -46,10 +54,16 @@ class BusSettings:
     #: Extra attempts after a failed one.
     retries: int = 2
     echo: EchoMode = EchoMode.AUTO
+    #: Shortest attempt once replies have been timed: an attempt lasts the measured reply time
+    #: plus four deviations (as TCP's retransmission timeout), within [min_timeout, timeout].
+    #: ``min_timeout >= timeout`` turns that off.
+    min_timeout: float = 0.005
 
     def __post_init__(self) -> None:
         if not 0.001 <= self.timeout <= 5.0:
             raise DriverConfigError(f'bus timeout {self.timeout} s is outside 0.001..5 s')
+        if not 0.001 <= self.min_timeout <= 5.0:
+            raise DriverConfigError(f'bus min_timeout {self.min_timeout} s is outside 0.001..5 s')
         if not 0 <= self.retries <= 10:
             raise DriverConfigError(f'bus retries {self.retries} is outside 0..10')
         object.__setattr__(self, 'echo', EchoMode(self.echo))
@@ -68,7 +82,11 @@ class BusCounters:
     checksum_errors: int = 0
     frame_errors: int = 0
     unexpected: int = 0
+    #: Well-formed replies with a value no servo reports (phantom or corrupt frames).
+    implausible: int = 0
     echoes: int = 0
+    #: Echoes heard in echo off (the adapter echoes: echo off is the wrong setting for it).
+    stray_echoes: int = 0
     missing_echoes: int = 0
     port_errors: int = 0
 
@@ -83,6 +101,58 @@ class Collected:
 
     frames: list[Frame] = field(default_factory=list)
     corrupt: int = 0
+    implausible: int = 0
+    unexpected: int = 0
     received_bytes: int = 0
+    #: Bytes of our own requests heard back (echoes).
+    echo_bytes: int = 0
     #: Bytes that were not part of any valid frame (garbage, collisions).
     stray_bytes: int = 0
+
+
+class ReplyTimer:
+    """
+    How long replies take, smoothed as TCP does (RFC 6298): the attempt timeout it allows.
+
+    ``srtt`` and ``rttvar`` follow each measured reply time; the timeout is
+    ``srtt + 4 * rttvar`` within ``[settings.min_timeout, settings.timeout]``, and the full
+    ``settings.timeout`` until a reply has been timed.
+    """
+
+    def __init__(self) -> None:
+        self.srtt: float | None = None
+        self.rttvar = 0.0
+
+    def record(self, rtt: float) -> None:
+        """One reply took ``rtt`` seconds from the request's write to its last byte."""
+        if self.srtt is None:
+            self.srtt, self.rttvar = rtt, rtt / 2
+        else:
+            self.rttvar = 0.75 * self.rttvar + 0.25 * abs(self.srtt - rtt)
+            self.srtt = 0.875 * self.srtt + 0.125 * rtt
+
+    def timeout(self, settings: BusSettings) -> float:
+        """The timeout of the next attempt under ``settings``."""
+        if self.srtt is None or settings.min_timeout >= settings.timeout:
+            return settings.timeout
+        return min(max(self.srtt + 4 * self.rttvar, settings.min_timeout), settings.timeout)
+
+
+#: Added to a "no reply" error in echo off when only our own request came back.
+ECHO_NOTE = ' (only our request came back: the adapter echoes; set echo on or auto)'
+
+
+def attempt_failure(what: str, seen: Collected, timeout: float, garbage: int,
+                    echo_off: bool) -> BusError:
+    """The typed error of a read attempt that heard ``seen`` (and ``garbage``), no valid reply."""
+    if seen.corrupt or garbage or seen.implausible:
+        return CorruptReplyError(
+            f'{what}: {seen.corrupt} corrupt frame(s), {seen.implausible} implausible '
+            f'and {garbage} stray byte(s), no valid reply (two servos on one ID?)')
+    if seen.unexpected:
+        return UnexpectedReplyError(f'{what}: {seen.unexpected} reply(ies) from another ID '
+                                    'or command, none matching')
+    if seen.received_bytes > seen.echo_bytes:
+        return BusTimeoutError(f'{what}: reply incomplete after {timeout * 1000:.1f} ms')
+    note = ECHO_NOTE if seen.echo_bytes and echo_off else ''
+    return ServoNotFoundError(f'{what}: no reply within {timeout * 1000:.1f} ms{note}')

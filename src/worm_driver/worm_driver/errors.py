@@ -22,6 +22,7 @@ __all__ = [
     'DuplicateIdError',
     'EmulatorError',
     'FrameError',
+    'ImplausibleReplyError',
     'MappingError',
     'PortError',
     'ProtocolError',
@@ -50,6 +51,10 @@ class TruncatedFrameError(FrameError):
 
 class ChecksumError(ProtocolError):
     """The checksum byte does not match the frame's contents."""
+
+
+class ImplausibleReplyError(ProtocolError):
+    """A reply frame is well formed but reports a value no LX-16A can have (POS_READ 21845)."""
 
 
 class BusError(DriverError):

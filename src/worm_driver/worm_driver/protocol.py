@@ -15,7 +15,7 @@ import math
 import struct
 
 from worm_common.robot import DEG_PER_UNIT, RAD_PER_UNIT
-from worm_driver.errors import ChecksumError, FrameError, ProtocolError
+from worm_driver.errors import ChecksumError, FrameError, ImplausibleReplyError, ProtocolError
 
 
 __all__ = [
@@ -26,7 +26,9 @@ __all__ = [
     'Frame',
     'HEADER',
     'MAX_ID',
+    'PLAUSIBLE',
     'ServoMode',
+    'check_plausible',
     'checksum',
     'decode_frame',
     'degrees_to_units',
@@ -118,6 +120,18 @@ _REPLY: dict[Command, str] = {
     C.OR_MOTOR_MODE_READ: 'BBh', C.LOAD_OR_UNLOAD_READ: 'B', C.LED_CTRL_READ: 'B',
     C.LED_ERROR_READ: 'B',
 }
+#: What a real LX-16A can report, per reply field (inclusive bounds). POS_READ may be a few
+#: hundred units outside 0..1000 when the shaft is pushed past its end; 21845 (``55 55``, a
+#: phantom frame's parameters) is impossible. Configuration registers get their protocol range
+#: or a wide one where clones differ.
+PLAUSIBLE: dict[Command, tuple[tuple[int, int], ...]] = {
+    C.MOVE_TIME_READ: ((0, 1000), (0, 30000)), C.MOVE_TIME_WAIT_READ: ((0, 1000), (0, 30000)),
+    C.ID_READ: ((0, MAX_ID),), C.ANGLE_OFFSET_READ: ((-125, 125),),
+    C.ANGLE_LIMIT_READ: ((0, 1000), (0, 1000)), C.VIN_LIMIT_READ: ((0, 20000), (0, 20000)),
+    C.TEMP_MAX_LIMIT_READ: ((0, 255),), C.TEMP_READ: ((0, 150),), C.VIN_READ: ((0, 20000),),
+    C.POS_READ: ((-500, 1500),), C.OR_MOTOR_MODE_READ: ((0, 1), (0, 255), (-1000, 1000)),
+    C.LOAD_OR_UNLOAD_READ: ((0, 1),), C.LED_CTRL_READ: ((0, 1),), C.LED_ERROR_READ: ((0, 7),),
+}
 del C
 
 
@@ -201,21 +215,52 @@ def encode_frame(servo_id: int, command: Command, params: bytes = b'') -> bytes:
     return HEADER + body + bytes((checksum(body),))
 
 
-def decode_frame(data: bytes) -> Frame:
-    """Decode exactly one complete frame; FrameError or ChecksumError if it is not one."""
+def decode_frame(data: bytes, reply: bool | None = None) -> Frame:
+    """
+    Decode exactly one complete frame; FrameError or ChecksumError if it is not one.
+
+    The ID must be 0..253 or 254 (broadcast) and the Length the one the command has as a request
+    or as a reply (``reply`` True or False: only that direction; None: either).
+    """
     if len(data) < 6 or data[:2] != HEADER:
         raise FrameError(f'not a frame (need 55 55 and 6..10 bytes): {data.hex(" ")}')
     servo_id, length, number = data[2], data[3], data[4]
     if frame_length(length) != len(data):
         raise FrameError(f'Length byte {length} does not match {len(data)} frame bytes')
+    if servo_id > BROADCAST_ID:
+        raise FrameError(f'servo ID {servo_id} is outside 0..{BROADCAST_ID} in {data.hex(" ")}')
     try:
         command = Command(number)
     except ValueError:
         raise FrameError(f'unknown command {number} in {data.hex(" ")}') from None
+    allowed = _lengths(command, reply)
+    if length not in allowed:
+        raise FrameError(f'Length {length} is wrong for {command.name} (allowed '
+                         f'{sorted(allowed)}) in {data.hex(" ")}')
     if checksum(data[2:-1]) != data[-1]:
         raise ChecksumError(
             f'checksum {data[-1]:#04x} should be {checksum(data[2:-1]):#04x} in {data.hex(" ")}')
     return Frame(servo_id, command, bytes(data[5:-1]))
+
+
+def _lengths(command: Command, reply: bool | None) -> set[int]:
+    lengths = set()
+    if reply is not True:
+        lengths.add(request_length(command))
+    if reply is not False and is_read(command):
+        lengths.add(reply_length(command))
+    return lengths
+
+
+def check_plausible(frame: Frame) -> tuple[int, ...]:
+    """The reply fields of ``frame``; ImplausibleReplyError if one is outside :data:`PLAUSIBLE`."""
+    values = frame.values(reply=True)
+    for value, (lo, hi) in zip(values, PLAUSIBLE.get(frame.command, ()), strict=False):
+        if not lo <= value <= hi:
+            raise ImplausibleReplyError(
+                f'servo {frame.servo_id} {frame.command.name} reply {values} is impossible '
+                f'(a field outside {lo}..{hi}): a phantom or corrupt frame')
+    return values
 
 
 def units_to_degrees(units: float) -> float:

@@ -11,7 +11,12 @@ candidate after stepping past it, so the caller may simply call again. Rules:
 - a complete candidate with a bad checksum drops one byte (resync on the next ``55 55``);
 - a candidate is rejected if a complete valid frame starts inside it (a truncated frame followed
   by a good one, or garbage that happens to check out): no LX-16A frame contains another one, so
-  a valid frame that follows garbage or a truncated frame is never lost.
+  a valid frame that follows garbage or a truncated frame is never lost;
+- a complete valid candidate inside which another candidate starts that is not decided yet (its
+  bytes have not all arrived: ``55 55 1a`` in ``55 55 1a 05 1c 55 55 1a``) is held until that
+  one is decided, so the output is the same for every chunking of the same bytes. When no more
+  bytes will come (a reply deadline passed), ``next_frame(final=True)`` or ``drain(final=True)``
+  accept a held candidate: an inner candidate cut off by the end of the stream is no frame.
 """
 
 from __future__ import annotations
@@ -65,6 +70,7 @@ class FrameReader:
         self._lengths = _lengths(kind)
         self._max_id = BROADCAST_ID if FrameKind.REQUEST in kind else MAX_ID
         self._buf = bytearray()
+        self._held = False
         self.frames = 0
         self.rejected = 0
         self.skipped_bytes = 0
@@ -82,14 +88,20 @@ class FrameReader:
         """Forget every buffered byte (after flushing the port's input)."""
         self.skipped_bytes += len(self._buf)
         self._buf.clear()
+        self._held = False
 
-    def drain(self) -> tuple[list[Frame], list[ProtocolError]]:
-        """Every frame decodable now, and the errors raised on the way."""
+    @property
+    def holding(self) -> bool:
+        """True if a complete valid frame waits for the bytes that decide a frame inside it."""
+        return self._held
+
+    def drain(self, final: bool = False) -> tuple[list[Frame], list[ProtocolError]]:
+        """Every frame decodable now, and the errors raised on the way (``final``: see above)."""
         frames: list[Frame] = []
         errors: list[ProtocolError] = []
         while True:
             try:
-                frame = self.next_frame()
+                frame = self.next_frame(final)
             except ProtocolError as err:
                 errors.append(err)
                 continue
@@ -97,8 +109,13 @@ class FrameReader:
                 return frames, errors
             frames.append(frame)
 
-    def next_frame(self) -> Frame | None:
-        """The next valid frame, or None if more bytes are needed; raises on a rejected one."""
+    def next_frame(self, final: bool = False) -> Frame | None:
+        """
+        The next valid frame, or None if more bytes are needed; raises on a rejected one.
+
+        ``final``: no more bytes are coming, so a held frame (see :attr:`holding`) is accepted.
+        """
+        self._held = False
         self._skip_to_header()
         if len(self._buf) < 3:
             return None
@@ -107,16 +124,19 @@ class FrameReader:
             self._drop(1)
             raise status
         if status is None:
-            inner = self._inner_frame(len(self._buf))
+            inner, _ = self._inner_frame(len(self._buf))
             if inner:
                 self._drop(inner)
                 raise TruncatedFrameError(f'frame cut short after {inner} bytes')
             return None
         size = frame_length(self._buf[3])
-        inner = self._inner_frame(size)
+        inner, undecided = self._inner_frame(size)
         if inner:
             self._drop(inner)
             raise TruncatedFrameError(f'frame overlaps a valid frame {inner} bytes in')
+        if undecided and not final:
+            self._held = True
+            return None
         frame = Frame(self._buf[2], Command(self._buf[4]), bytes(self._buf[5:size - 1]))
         del self._buf[:size]
         self.frames += 1
@@ -162,12 +182,25 @@ class FrameReader:
                 f'{bytes(buf[at:at + size]).hex(" ")}')
         return True
 
-    def _inner_frame(self, span: int) -> int:
-        """Offset of a complete valid frame starting within ``1..span-1``, or 0."""
-        end = min(span, len(self._buf), _MAX_FRAME)
-        at = self._buf.find(HEADER, 1, end + 1)
-        while 0 < at < end:
-            if self._check(at) is True:
-                return at
-            at = self._buf.find(HEADER, at + 1, end + 1)
-        return 0
+    def _inner_frame(self, span: int) -> tuple[int, bool]:
+        """
+        The first complete valid frame starting within ``1..span-1``, and any undecided one.
+
+        Returns its offset (0 if none) and whether a candidate starting there is still
+        undecided (its bytes are not all here yet).
+        """
+        buf = self._buf
+        end = min(span, len(buf), _MAX_FRAME)
+        undecided = False
+        for at in range(1, end):
+            if buf[at] != HEADER[0]:
+                continue
+            if at + 1 == len(buf):  # a lone 0x55 at the end may start a header
+                return 0, True
+            if buf[at + 1] != HEADER[1]:
+                continue
+            status = self._check(at)
+            if status is True:
+                return at, False
+            undecided = undecided or status is None
+        return 0, undecided

@@ -218,7 +218,7 @@ class VirtualBus:
             self._schedule(self._wire_free, data)
         held = self._reader.buffered
         self._reader.feed(data)
-        frames, _ = self._reader.drain()
+        frames, _ = self._reader.drain(final=True)  # the host writes whole frames
         consumed = 0
         for frame in frames:
             consumed += len(frame.params) + 6

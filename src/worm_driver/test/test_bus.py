@@ -15,7 +15,8 @@ from worm_driver.errors import (
     ServoNotFoundError,
 )
 from worm_driver.protocol import BROADCAST_ID, Command, FaultFlag, ServoMode
-from worm_driver.servo import move_start_all, read_registers, scan, Servo, set_id, stop_all
+from worm_driver.registers import read_registers
+from worm_driver.servo import move_start_all, scan, Servo, set_id, stop_all
 from worm_driver.virtual import Faults
 
 

@@ -4,6 +4,7 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import time
 
 import pytest
 import yaml
@@ -34,7 +35,40 @@ def test_read_json_has_every_register_of_every_servo(make_vbus, capsys):
     data = json.loads(out)
     assert rc == 0 and set(data) == {'1', '2'}
     assert data['2']['position'] == 415 and data['1']['temperature_limit'] == 85
-    assert len(data['1']) == 15
+    assert len(data['1']) == 16 and data['1']['errors'] == {}
+
+
+def test_read_reports_an_unanswered_register_alone_with_its_error(make_vbus, capsys):
+    vbus = make_vbus(ids=(1,), faults=Faults(silent={8}))  # no MOVE_TIME_WAIT_READ replies
+    rc, out, _ = _run(capsys, 'bus', 'read', '--port', str(vbus.link), '--ids', '1', '--json',
+                      '--timeout', '0.01', '--retries', '0')
+    regs = json.loads(out)['1']
+    assert rc == 1 and regs['preset'] is None
+    assert list(regs['errors']) == ['preset']
+    assert 'no reply to MOVE_TIME_WAIT_READ' in regs['errors']['preset']
+    assert regs['position'] == 498 and regs['temperature_limit'] == 85 and regs['id'] == 1
+    rc, out, _ = _run(capsys, 'bus', 'read', '--port', str(vbus.link), '--ids', '1',
+                      '--timeout', '0.01', '--retries', '0')
+    lines = {line.split()[0]: line for line in out.splitlines()[1:]}
+    assert 'error: servo 1: no reply' in lines['preset'] and lines['position'].endswith(' 498')
+
+
+def test_scan_of_every_id_takes_a_few_seconds_by_default(make_vbus, capsys):
+    vbus = make_vbus(ids=(1, 2, 3, 4, 5))
+    start = time.monotonic()
+    rc, out, _ = _run(capsys, 'bus', 'scan', '--port', str(vbus.link))
+    took = time.monotonic() - start
+    print(f'scan 0-253: {took:.2f} s', file=sys.stderr)
+    assert rc == 0 and out.split() == ['1', '2', '3', '4', '5']
+    # 249 silent IDs x 12 ms = 3.1 s on a quiet machine; it was 43 s with the read's 50 ms x 3
+    assert took < 10.0
+
+
+def test_scan_with_an_echoing_adapter_and_echo_off_flags_no_duplicate(make_vbus, capsys):
+    vbus = make_vbus(ids=(1, 2, 3, 4, 5), echo=True)
+    rc, out, err = _run(capsys, 'bus', 'scan', '--port', str(vbus.link), '--ids', '0-6',
+                        '--echo', 'off')
+    assert rc == 0 and out.split() == ['1', '2', '3', '4', '5'] and 'DUPLICATE' not in out
 
 
 def test_move_in_radians_uses_the_joint_mapping(make_vbus, capsys, wait_for):

@@ -116,9 +116,11 @@ def test_invalid_writes_are_ignored_as_the_servo_ignores_them():
 
 
 def test_fault_spec_parses_and_refuses_bad_items():
-    f = parse_faults('drop=0.2,corrupt=0.1,delay=0.03,missing=3,duplicate=2+4,stall=5,seed=7')
+    f = parse_faults('drop=0.2,corrupt=0.1,delay=0.03,missing=3,duplicate=2+4,stall=5,seed=7,'
+                     'silent=8+2')
     assert (f.drop, f.corrupt, f.delay, f.missing, f.duplicate, f.stall, f.seed) == (
         0.2, 0.1, 0.03, {3}, {2, 4}, {5}, 7)
+    assert f.silent == {8, 2}
     with pytest.raises(EmulatorError, match='fault drop=1.5 is not a probability'):
         parse_faults('drop=1.5')
     with pytest.raises(EmulatorError, match="unknown fault 'jam'"):

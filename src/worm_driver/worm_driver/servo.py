@@ -8,7 +8,7 @@ voltages millivolts, temperatures degrees Celsius. The protocol's inverted flags
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 from worm_driver.bus import Bus
 from worm_driver.errors import (
@@ -21,8 +21,8 @@ from worm_driver.errors import (
 from worm_driver.protocol import BROADCAST_ID, Command, FaultFlag, MAX_ID, ServoMode
 
 
-__all__ = ['MotorMode', 'ScanResult', 'Servo', 'ServoRegisters', 'move_start_all',
-           'read_registers', 'scan', 'set_id', 'stop_all']
+__all__ = ['SCAN_RETRIES', 'SCAN_TIMEOUT', 'MotorMode', 'ScanResult', 'Servo', 'move_start_all',
+           'scan', 'set_id', 'stop_all']
 
 C = Command
 
@@ -186,43 +186,6 @@ class Servo:
         return _check('position', position, 0, 1000), _check('move time [ms]', time_ms, 0, 30000)
 
 
-@dataclass(frozen=True)
-class ServoRegisters:
-    """Everything a servo reports, read in one go (for ``worm bus read``)."""
-
-    id: int
-    position: int
-    move: tuple[int, int]
-    preset: tuple[int, int]
-    offset: int
-    angle_limits: tuple[int, int]
-    voltage: int
-    voltage_limits: tuple[int, int]
-    temperature: int
-    temperature_limit: int
-    mode: int
-    motor_speed: int
-    loaded: bool
-    led_on: bool
-    fault_mask: int
-
-    def as_dict(self) -> dict[str, object]:
-        """Plain dict (JSON-friendly)."""
-        return asdict(self)
-
-
-def read_registers(servo: Servo) -> ServoRegisters:
-    """Read every register of one servo."""
-    motor = servo.motor_mode()
-    return ServoRegisters(
-        id=servo.read_id(), position=servo.position(), move=servo.read_move(),
-        preset=servo.read_preset(), offset=servo.offset(), angle_limits=servo.angle_limits(),
-        voltage=servo.voltage(), voltage_limits=servo.voltage_limits(),
-        temperature=servo.temperature(), temperature_limit=servo.temperature_limit(),
-        mode=int(motor.mode), motor_speed=motor.speed, loaded=servo.is_loaded(),
-        led_on=servo.led_on(), fault_mask=int(servo.fault_mask()))
-
-
 def move_start_all(bus: Bus) -> None:
     """Broadcast MOVE_START: every servo runs its preset move at the same instant."""
     bus.write(BROADCAST_ID, C.MOVE_START)
@@ -241,8 +204,15 @@ class ScanResult:
     duplicates: tuple[int, ...]
 
 
+#: A scan's own attempt timeout [s] and retries: an LX-16A answers within ~2 ms of the request
+#: through a USB/TTL board, so 0..253 takes ~3 s (an FTDI adapter at its default 16 ms latency
+#: timer needs ``timeout=0.03``).
+SCAN_TIMEOUT = 0.012
+SCAN_RETRIES = 0
+
+
 def scan(bus: Bus, ids: range | tuple[int, ...] = range(MAX_ID + 1),
-         timeout: float = 0.02, retries: int = 1) -> ScanResult:
+         timeout: float = SCAN_TIMEOUT, retries: int = SCAN_RETRIES) -> ScanResult:
     """Ask each ID for ID_READ; corrupt replies flag a probable duplicate ID."""
     present: list[int] = []
     duplicates: list[int] = []

@@ -21,7 +21,8 @@ import yaml
 from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.errors import BusError, EmulatorError, PortError
 from worm_driver.mapping import JointMapping
-from worm_driver.servo import read_registers, scan, Servo, set_id
+from worm_driver.registers import read_registers
+from worm_driver.servo import scan, SCAN_RETRIES, SCAN_TIMEOUT, Servo, set_id
 
 
 __all__ = ['parse_ids', 'register']
@@ -75,20 +76,18 @@ def _scan(bus: Bus, args: argparse.Namespace) -> int:
 
 
 def _read(bus: Bus, args: argparse.Namespace) -> int:
-    rows: dict[int, Any] = {}
-    for sid in args.ids:
-        try:
-            rows[sid] = read_registers(Servo(bus, sid)).as_dict()
-        except BusError as err:
-            rows[sid] = {'error': str(err)}
+    rows: dict[int, dict[str, Any]] = {
+        sid: read_registers(Servo(bus, sid)).as_dict() for sid in args.ids}
+    complete = not any(regs['errors'] for regs in rows.values())
     if args.json:
         print(json.dumps({str(k): v for k, v in rows.items()}, indent=2))
     else:
         for sid, regs in rows.items():
+            errors = regs.pop('errors')
             print(f'servo {sid}:')
             for key, value in regs.items():
-                print(f'  {key:18} {value}')
-    return 0 if all('error' not in r for r in rows.values()) else 1
+                print(f'  {key:18} {value if key not in errors else "error: " + errors[key]}')
+    return 0 if complete else 1
 
 
 def _move(bus: Bus, args: argparse.Namespace) -> int:
@@ -158,11 +157,13 @@ def _emulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _port_args(p: argparse.ArgumentParser) -> None:
+def _port_args(p: argparse.ArgumentParser, timeout: float, retries: int) -> None:
     p.add_argument('--port', default='/dev/ttyUSB0', help='serial port (default /dev/ttyUSB0)')
     p.add_argument('--baud', type=int, default=115200, help='baud rate (default 115200)')
-    p.add_argument('--timeout', type=float, default=0.05, help='reply timeout [s]')
-    p.add_argument('--retries', type=int, default=2, help='extra attempts per read')
+    p.add_argument('--timeout', type=float, default=timeout,
+                   help=f'reply timeout [s] (default {timeout:g})')
+    p.add_argument('--retries', type=int, default=retries,
+                   help=f'extra attempts per read (default {retries})')
     p.add_argument('--echo', choices=[e.value for e in EchoMode], default='auto',
                    help='echo handling of the adapter (default auto)')
 
@@ -173,10 +174,10 @@ def _ids_arg(p: argparse.ArgumentParser, default: str) -> None:
 
 
 def _port_command(sub: argparse._SubParsersAction, name: str, help_text: str,  # type: ignore[type-arg]
-                  run: Callable[[Bus, argparse.Namespace], int],
-                  ids: str | None = None) -> argparse.ArgumentParser:
+                  run: Callable[[Bus, argparse.Namespace], int], ids: str | None = None,
+                  timeout: float = 0.05, retries: int = 2) -> argparse.ArgumentParser:
     p: argparse.ArgumentParser = sub.add_parser(name, help=help_text, description=help_text)
-    _port_args(p)
+    _port_args(p, timeout, retries)
     if ids is not None:
         _ids_arg(p, ids)
     p.set_defaults(func=_with_bus(run))
@@ -206,7 +207,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         'bus', help='LX-16A bus tools',
         description='Scan, read, move, renumber, calibrate, monitor or emulate an LX-16A bus.')
     sub = bus.add_subparsers(dest='bus_command', metavar='SUBCOMMAND', required=True)
-    _port_command(sub, 'scan', 'list the IDs that answer, flag duplicates', _scan, '0-253')
+    _port_command(sub, 'scan', 'list the IDs that answer, flag duplicates', _scan, '0-253',
+                  SCAN_TIMEOUT, SCAN_RETRIES)
     p = _port_command(sub, 'read', 'every register of every servo', _read, '1-5')
     p.add_argument('--json', action='store_true', help='print JSON')
     p = _port_command(sub, 'move', 'move one servo', _move)

@@ -10,6 +10,8 @@ Spec: comma-separated ``name=value`` items, for example
 - ``missing=IDS`` — those servos are absent (IDs joined by ``+``);
 - ``duplicate=IDS`` — a second servo answers on each of those IDs: replies collide;
 - ``stall=IDS`` — those servos are stalled (locked rotor: no motion, heating);
+- ``silent=CMDS`` — no servo answers those read commands (numbers joined by ``+``; ``silent=8``:
+  a clone that leaves MOVE_TIME_WAIT_READ unanswered);
 - ``seed=N`` — seed of the fault random generator (default 0, so runs repeat).
 """
 
@@ -34,6 +36,7 @@ class Faults:
     missing: set[int] = field(default_factory=set)
     duplicate: set[int] = field(default_factory=set)
     stall: set[int] = field(default_factory=set)
+    silent: set[int] = field(default_factory=set)
     seed: int = 0
     rng: random.Random = field(init=False, repr=False)
 
@@ -90,7 +93,7 @@ def parse_faults(spec: str) -> Faults:
                 kwargs[name] = float(value)
             except ValueError:
                 raise EmulatorError(f'fault {name}={value!r} is not a number') from None
-        elif name in ('missing', 'duplicate', 'stall'):
+        elif name in ('missing', 'duplicate', 'stall', 'silent'):
             kwargs[name] = _ids(name, value)
         elif name == 'seed':
             try:
@@ -100,5 +103,5 @@ def parse_faults(spec: str) -> Faults:
         else:
             raise EmulatorError(
                 f'unknown fault {name!r}; known: drop, corrupt, delay, missing, duplicate, '
-                'stall, seed')
+                'stall, silent, seed')
     return Faults(**kwargs)  # type: ignore[arg-type]

@@ -255,7 +255,7 @@ class VirtualBus:
                     reply = target.handle(frame, now)
                     if reply is not None and (not broadcast or frame.command is Command.ID_READ):
                         replies.append(reply)
-        if not replies:
+        if not replies or frame.command in faults.silent:
             return None
         out = replies[0]
         for other in replies[1:]:

@@ -115,12 +115,39 @@ def test_invalid_writes_are_ignored_as_the_servo_ignores_them():
     assert s.eeprom.angle_limits == (0, 1000) and s.eeprom.temp_max == 85
 
 
+def test_moves_outside_the_protocol_range_are_ignored():
+    s = VirtualServo.create(1)
+    _send(s, C.MOVE_TIME_WRITE, 600, 40000)
+    _send(s, C.MOVE_TIME_WAIT_WRITE, 1001, 100)
+    assert _send(s, C.MOVE_TIME_READ) == (0, 0) and _send(s, C.MOVE_TIME_WAIT_READ) == (0, 0)
+    assert not s.moving and s.position == 500
+    _send(s, C.MOVE_TIME_WRITE, 600, 30000)
+    assert _send(s, C.MOVE_TIME_READ) == (600, 30000) and s.moving
+
+
+def test_an_unloaded_servo_is_limp_and_a_loaded_one_holds():
+    s = VirtualServo.create(1, position=700)
+    s.limp_rate = 100.0
+    _send(s, C.POS_READ, now=1.0)
+    assert s.position == pytest.approx(600)  # fell 100 units in 1 s towards 500
+    _send(s, C.POS_READ, now=5.0)
+    assert s.position == pytest.approx(500)  # and rests there
+    s.push(-40)
+    assert s.position == pytest.approx(460)
+    _send(s, C.LOAD_OR_UNLOAD_WRITE, 1, now=5.0)
+    s.push(-40)
+    _send(s, C.POS_READ, now=9.0)
+    assert s.position == pytest.approx(460)
+
+
 def test_fault_spec_parses_and_refuses_bad_items():
     f = parse_faults('drop=0.2,corrupt=0.1,delay=0.03,missing=3,duplicate=2+4,stall=5,seed=7,'
                      'silent=8+2')
     assert (f.drop, f.corrupt, f.delay, f.missing, f.duplicate, f.stall, f.seed) == (
         0.2, 0.1, 0.03, {3}, {2, 4}, {5}, 7)
-    assert f.silent == {8, 2}
+    assert f.silent == {8, 2} and parse_faults('limp=250').limp == 250.0
+    with pytest.raises(EmulatorError, match='fault limp=-1.0 units/s is outside'):
+        parse_faults('limp=-1')
     with pytest.raises(EmulatorError, match='fault drop=1.5 is not a probability'):
         parse_faults('drop=1.5')
     with pytest.raises(EmulatorError, match="unknown fault 'jam'"):

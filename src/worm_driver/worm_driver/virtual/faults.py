@@ -7,6 +7,8 @@ Spec: comma-separated ``name=value`` items, for example
 - ``drop=P`` — each reply is lost with probability P;
 - ``corrupt=P`` — one byte of each reply is flipped with probability P;
 - ``delay=S`` — every reply comes S seconds late;
+- ``limp=R`` — an unloaded shaft falls at R units/s towards mid-range (500: gravity on a limp
+  joint);
 - ``missing=IDS`` — those servos are absent (IDs joined by ``+``);
 - ``duplicate=IDS`` — a second servo answers on each of those IDs: replies collide;
 - ``stall=IDS`` — those servos are stalled (locked rotor: no motion, heating);
@@ -33,6 +35,7 @@ class Faults:
     drop: float = 0.0
     corrupt: float = 0.0
     delay: float = 0.0
+    limp: float = 0.0
     missing: set[int] = field(default_factory=set)
     duplicate: set[int] = field(default_factory=set)
     stall: set[int] = field(default_factory=set)
@@ -47,6 +50,8 @@ class Faults:
                 raise EmulatorError(f'fault {name}={p} is not a probability in 0..1')
         if not 0.0 <= self.delay <= 10.0:
             raise EmulatorError(f'fault delay={self.delay} s is outside 0..10 s')
+        if not 0.0 <= self.limp <= 10000.0:
+            raise EmulatorError(f'fault limp={self.limp} units/s is outside 0..10000')
         self.rng = random.Random(self.seed)
 
     def mangle(self, reply: bytes) -> bytes | None:
@@ -88,7 +93,7 @@ def parse_faults(spec: str) -> Faults:
         name, sep, value = item.partition('=')
         if not sep:
             raise EmulatorError(f'fault item {item!r} is not name=value')
-        if name in ('drop', 'corrupt', 'delay'):
+        if name in ('drop', 'corrupt', 'delay', 'limp'):
             try:
                 kwargs[name] = float(value)
             except ValueError:
@@ -102,6 +107,6 @@ def parse_faults(spec: str) -> Faults:
                 raise EmulatorError(f'fault seed={value!r} is not an integer') from None
         else:
             raise EmulatorError(
-                f'unknown fault {name!r}; known: drop, corrupt, delay, missing, duplicate, '
-                'stall, silent, seed')
+                f'unknown fault {name!r}; known: drop, corrupt, delay, limp, missing, '
+                'duplicate, stall, silent, seed')
     return Faults(**kwargs)  # type: ignore[arg-type]

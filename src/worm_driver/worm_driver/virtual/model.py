@@ -13,6 +13,10 @@ Model (choices where the manufacturer is silent are marked *assumed*):
   Voltage: the supply minus a drop while moving or stalled; outside its limits: alarm, unload.
 - EEPROM-like values (ID, saved offset, angle, voltage and temperature limits, LED settings)
   survive :meth:`VirtualServo.power_cycle`; RAM values (offset adjust, load, mode) do not.
+- An unloaded shaft is limp: it falls at ``limp_rate`` units/s towards ``limp_rest`` (gravity;
+  0 by default) and :meth:`VirtualServo.push` moves it (an external push); a loaded one holds.
+- Writes with a field outside the protocol's range (a move over 30000 ms or past 1000 units)
+  are ignored.
 """
 
 from __future__ import annotations
@@ -66,6 +70,9 @@ class VirtualServo:
     preset: tuple[int, int] = (0, 0)
     #: Time the last move started (the same for servos started by one broadcast).
     last_start: float | None = None
+    #: Speed [units/s] at which an unloaded shaft falls towards ``limp_rest`` (gravity).
+    limp_rate: float = 0.0
+    limp_rest: float = 500.0
     _move: tuple[float, float, float, float] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
@@ -107,9 +114,17 @@ class VirtualServo:
         self.now = max(now, self.now)
         self._check_alarms()
 
+    def push(self, units: float) -> None:
+        """An external push: an unloaded shaft moves by ``units``; a loaded one holds."""
+        if not self.loaded and not self.stalled:
+            self.position += units
+
     def _advance_position(self, now: float, dt: float) -> None:
         if self.stalled or not self.loaded:
             self._move = None if not self.loaded else self._move
+            if not self.loaded and not self.stalled and self.limp_rate > 0:
+                gap = self.limp_rest - self.position
+                self.position += math.copysign(min(abs(gap), self.limp_rate * dt), gap)
             return
         if self.mode is ServoMode.MOTOR:
             step = self.motor_speed / 1000 * MAX_UNITS_PER_S * dt
@@ -187,13 +202,19 @@ class VirtualServo:
         return table.get(command)
 
 
+def _valid_move(v: tuple[int, ...]) -> bool:
+    return v[0] <= 1000 and v[1] <= _SPEC.move_time_max_ms
+
+
 def _move_now(s: VirtualServo, v: tuple[int, ...]) -> None:
-    s.last_move = (v[0], v[1])
-    s.start_move(v[0], v[1])
+    if _valid_move(v):
+        s.last_move = (v[0], v[1])
+        s.start_move(v[0], v[1])
 
 
 def _preset(s: VirtualServo, v: tuple[int, ...]) -> None:
-    s.preset = (v[0], v[1])
+    if _valid_move(v):
+        s.preset = (v[0], v[1])
 
 
 def _move_start(s: VirtualServo, v: tuple[int, ...]) -> None:

@@ -252,6 +252,7 @@ class VirtualBus:
                     targets.append(self._twin(servo))
                 for target in targets:
                     target.stalled = target.id in faults.stall
+                    target.limp_rate = faults.limp
                     reply = target.handle(frame, now)
                     if reply is not None and (not broadcast or frame.command is Command.ID_READ):
                         replies.append(reply)

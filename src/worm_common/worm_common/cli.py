@@ -15,6 +15,7 @@ import logging
 import sys
 
 from worm_common.errors import WormError
+from worm_common.startup import restore_keyboard_interrupt
 
 
 __all__ = ['main', 'build_parser']
@@ -52,9 +53,28 @@ def _broken_verb(sub: argparse._SubParsersAction, name: str, target: str,  # typ
     parser.set_defaults(func=fail, accepts_extra=True)
 
 
+def stopped_by_signal(err: BaseException) -> bool:
+    """True if ``err`` only tells that SIGINT/SIGTERM shut the ROS context down meanwhile."""
+    ros = sys.modules.get('worm_common.ros')
+    if ros is None:
+        return False
+    if isinstance(err, ros.ExternalShutdownException):
+        return True
+    if ros.BACKEND != 'dds':
+        return False
+    from worm_common.dds.context import signal_received
+    return signal_received() is not None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``worm`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
+    """
+    Run ``worm`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code.
+
+    SIGINT and SIGTERM are requested stops: 0, without a traceback, at any moment (an error
+    raised because the signal shut the context down while a node was being built included).
+    """
     parser = build_parser()
+    restore_keyboard_interrupt()  # the verbs are loaded: SIGINT raises KeyboardInterrupt again
     args, extra = parser.parse_known_args(argv)
     logging.basicConfig(level=args.log_level.upper(),
                         format='[%(levelname)s] [%(name)s] %(message)s')
@@ -67,11 +87,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.extra = extra
     try:
         return int(func(args) or 0)
+    except KeyboardInterrupt:
+        return 0
     except WormError as err:
+        if stopped_by_signal(err):
+            return 0
         print(f'worm {args.verb}: error: {err}', file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        return 130
+    except Exception as err:
+        if stopped_by_signal(err):
+            return 0
+        raise
 
 
 if __name__ == '__main__':

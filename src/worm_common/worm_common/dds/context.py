@@ -11,16 +11,31 @@ the signal's wakeup byte is read by a small thread that wakes the executors' wai
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 import logging
 import os
 import signal
 import socket
 import sys
 import threading
+import time
 from typing import Any
 
-from cyclonedds.core import GuardCondition
+from cyclonedds.builtin import (
+    BuiltinDataReader,
+    BuiltinTopicDcpsParticipant,
+    BuiltinTopicDcpsPublication,
+    BuiltinTopicDcpsSubscription,
+)
+from cyclonedds.core import (
+    DDSStatus,
+    GuardCondition,
+    InstanceState,
+    ReadCondition,
+    SampleState,
+    ViewState,
+    WaitSet,
+)
 from cyclonedds.domain import Domain, DomainParticipant
 from cyclonedds.qos import Policy, Qos
 from cyclonedds.topic import Topic
@@ -29,11 +44,26 @@ from worm_common.dds import logging as dds_logging
 from worm_common.dds.config import cyclone_config, discovery_options, domain_id_from_env
 from worm_common.errors import RuntimeBackendError
 from worm_common.rosargs import parse_ros_args, RosArgs
+from worm_common.startup import startup_guarded
 
 
-__all__ = ['Context', 'get_default_context']
+__all__ = ['Context', 'GraphWaiter', 'get_default_context', 'signal_received']
 
 _log = logging.getLogger('worm_common.dds')
+#: Discovery samples not looked at yet: a change of the graph.
+_NEW = SampleState.NotRead | ViewState.Any | InstanceState.Any
+#: Longest sleep of ``wait_for`` between two looks at its condition [s]: a safety net only,
+#: every change it waits for (discovery, matching, shutdown, signals) wakes it at once.
+_RECHECK = 5.0
+#: How long after a wake-up ``GraphWaiter`` looks again [s] (see ``GraphWaiter.wait``).
+_SETTLE = 0.1
+
+
+def _matched_status(entity: Any) -> int:
+    """The matched status of a writer (publication) or a reader (subscription)."""
+    from cyclonedds.pub import DataWriter
+    return (DDSStatus.PublicationMatched if isinstance(entity, DataWriter)
+            else DDSStatus.SubscriptionMatched)
 
 
 class Context:
@@ -129,6 +159,12 @@ class Context:
             self._wakers.append(guard)
         return guard
 
+    def drop_waker(self, guard: GuardCondition) -> None:
+        """Forget a waker of ``new_waker`` (a wait that is over)."""
+        with self._lock:
+            if guard in self._wakers:
+                self._wakers.remove(guard)
+
     def wake_all(self) -> None:
         """Trigger every waker."""
         with self._lock:
@@ -136,8 +172,84 @@ class Context:
         for guard in wakers:
             guard.set(True)
 
+    def wait_for(self, ready: Callable[[], bool], timeout_sec: float | None = None,
+                 entities: Sequence[Any] = ()) -> bool:
+        """
+        Sleep until ``ready()`` is true (True), the timeout passes or shutdown (False).
+
+        Event-driven, for the waits of command-line tools: it wakes when discovery changes,
+        when one of ``entities`` (readers, writers) is matched or unmatched, and on shutdown
+        or a signal, and looks at ``ready()`` then (and every few seconds as a safety net).
+        """
+        end = None if timeout_sec is None else time.monotonic() + timeout_sec
+        waiter = GraphWaiter(self, entities)
+        try:
+            while True:
+                if ready():
+                    return True
+                left = _RECHECK if end is None else min(_RECHECK, end - time.monotonic())
+                if not self.ok() or left <= 0:
+                    return False
+                waiter.wait(left)
+        finally:
+            waiter.close()
+
+
+class GraphWaiter:
+    """A wait set on discovery changes, shutdown, signals and the matching of ``entities``."""
+
+    def __init__(self, context: Context, entities: Sequence[Any] = ()) -> None:
+        self._context = context
+        participant = context.participant
+        self._waitset = WaitSet(participant)
+        self._drains = []
+        # Readers of its own: their samples' read state is the waiter's alone (a graph query
+        # marking a sample read in between must not hide a change from the wait).
+        for kind in (BuiltinTopicDcpsParticipant, BuiltinTopicDcpsPublication,
+                     BuiltinTopicDcpsSubscription):
+            reader = BuiltinDataReader(participant, kind)
+            condition = ReadCondition(reader, _NEW)
+            self._waitset.attach(condition)
+            self._drains.append((reader, condition))
+        self._entities = [(entity, _matched_status(entity)) for entity in entities]
+        for entity, status in self._entities:
+            entity.set_status_mask(status)
+            self._waitset.attach(entity)
+        self._guard = context.new_waker()
+        self._waitset.attach(self._guard)
+        self._settling = False
+
+    def wait(self, timeout_sec: float) -> bool:
+        """
+        Sleep up to ``timeout_sec``; True if something changed (or a wake-up came).
+
+        The built-in readers of one participant are not updated at the same instant, so a
+        graph query right after a wake-up may not show the change yet: the wait after one that
+        woke lasts at most ``_SETTLE`` and says True, so that the caller looks once more.
+        """
+        settling, self._settling = self._settling, False
+        timeout_ns = max(0, int((min(timeout_sec, _SETTLE) if settling else timeout_sec) * 1e9))
+        if not self._waitset.wait(timeout_ns):
+            return settling
+        self._guard.set(False)
+        for reader, condition in self._drains:
+            reader.read(N=256, condition=condition)  # seen: no longer triggers the wait
+        for entity, status in self._entities:
+            entity.take_status(status)
+        self._settling = True
+        return True
+
+    def close(self) -> None:
+        """Stop being woken by shutdown and signals."""
+        self._context.drop_waker(self._guard)
+
 
 _default = Context()
+
+
+def signal_received() -> int | None:
+    """The SIGINT or SIGTERM that shut this process's context down, if one did."""
+    return signal_bridge.received
 
 
 def get_default_context() -> Context:
@@ -150,6 +262,7 @@ class _SignalBridge:
 
     def __init__(self) -> None:
         self.installed = False
+        self.received: int | None = None
         self._previous: dict[int, Any] = {}
         self._old_fd = -1
 
@@ -163,6 +276,10 @@ class _SignalBridge:
         self._old_fd = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
         for sig in (signal.SIGINT, signal.SIGTERM):
             self._previous[sig] = signal.signal(sig, self._handle)
+        if self._previous[signal.SIGINT] == signal.SIG_DFL and startup_guarded():
+            # SIGINT was left at its default only for the start-up (worm_common.startup):
+            # from now on it raises KeyboardInterrupt, as Python's own handler does.
+            self._previous[signal.SIGINT] = signal.default_int_handler
         threading.Thread(target=self._pump, args=(reader,), daemon=True,
                          name='worm-signal-wakeup').start()
         self.installed = True
@@ -187,6 +304,7 @@ class _SignalBridge:
             _default.wake_all()
 
     def _handle(self, signum: int, frame: Any) -> None:
+        self.received = signum
         _default.try_shutdown()
         previous = self._previous.get(signum)
         if signum == signal.SIGINT and callable(previous):

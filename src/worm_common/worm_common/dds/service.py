@@ -109,8 +109,11 @@ class Client:
         self._reader, self._writer, self._request_cls = _endpoints(
             context, srv_type, name, server=False)
         self._guid = random.getrandbits(63)
+        self._context = context
         self._waitset = WaitSet(context.participant)
         self._waitset.attach(ReadCondition(self._reader, _NEW))
+        self._waker = context.new_waker()  # shutdown and signals end a call's wait
+        self._waitset.attach(self._waker)
         self._response_cls = service_wire_class(f'{srv_type}_Response')
         self._lock = threading.Lock()
 
@@ -119,14 +122,10 @@ class Client:
         return bool(self._writer.get_matched_subscriptions()
                     and self._reader.get_matched_publications())
 
-    def wait_for_service(self, timeout_sec: float) -> bool:
-        """Poll for a matched server for up to ``timeout_sec``."""
-        end = time.monotonic() + timeout_sec
-        while not self.service_is_ready():
-            if time.monotonic() > end:
-                return False
-            time.sleep(0.02)
-        return True
+    def wait_for_service(self, timeout_sec: float | None) -> bool:
+        """Sleep until a server is matched (True), or the timeout or shutdown (False)."""
+        return bool(self._context.wait_for(self.service_is_ready, timeout_sec,
+                                           entities=(self._writer, self._reader)))
 
     def call(self, timeout_sec: float = 5.0, **fields: Any) -> Any:
         """Send a request with ``fields``; the response, or TimeoutError."""
@@ -135,7 +134,7 @@ class Client:
             request = self._request_cls(client_guid=self._guid, sequence_number=seq, **fields)
             self._writer.write(request)
             end = time.monotonic() + timeout_sec
-            while (left := end - time.monotonic()) > 0:
+            while (left := end - time.monotonic()) > 0 and self._context.ok():
                 self._waitset.wait(int(left * 1e9))
                 taken = ddspy_take(self._reader._ref, _ANY, 16)
                 for data, info in [] if isinstance(taken, int) else taken:
@@ -144,4 +143,6 @@ class Client:
                     reply = self._response_cls.deserialize(data)
                     if reply.client_guid == self._guid and reply.sequence_number == seq:
                         return reply
+        if not self._context.ok():
+            raise RuntimeError(f'{self.srv_type} call ended: the context was shut down')
         raise TimeoutError(f'no reply from {self.srv_type} within {timeout_sec} s')

@@ -11,6 +11,7 @@ import argparse
 import math
 import os
 import shutil
+import sys
 from typing import Any
 
 import yaml
@@ -68,7 +69,11 @@ class _Remote:
             client = self._client_cls(self._context, f'rcl_interfaces/srv/{srv_type}',
                                       f'{self._node}/{service}')
             self._clients[service] = client
+        if not client.service_is_ready():
+            print(f'waiting for node {self._node} (up to {self._timeout:g} s)', file=sys.stderr)
         if not client.wait_for_service(self._timeout):
+            if not self._ros.ok():  # SIGINT/SIGTERM while waiting: a requested stop
+                raise self._ros.ExternalShutdownException()
             raise WormError(f'node {self._node} not found: no {service} service within '
                             f'{self._timeout} s')
         return client.call(timeout_sec=self._timeout, **fields)

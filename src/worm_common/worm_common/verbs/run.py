@@ -75,7 +75,9 @@ def exec_command(found: Executable, args: list[str]) -> list[str]:
     assert found.entry_point is not None
     module, _, attr = found.entry_point.partition(':')
     attr = attr.split('[')[0].strip()
-    code = ('import functools, sys; from importlib import import_module; '
+    # The start-up guard first: a signal while the node's modules import ends it quietly.
+    code = ('from worm_common.startup import guard_startup; guard_startup(); '
+            'import functools, sys; from importlib import import_module; '
             f'func = functools.reduce(getattr, {attr.split(".")!r}, '
             f'import_module({module.strip()!r})); '
             f'sys.argv[0] = {found.name!r}; sys.exit(func())')

@@ -13,7 +13,7 @@ import math
 import os
 import sys
 import time
-from typing import Any
+from typing import Any, Callable, Sequence
 
 import yaml
 
@@ -77,21 +77,39 @@ class _Session:
         while self.ros.ok() and (left := end - time.monotonic()) > 0:
             self.ros.spin_once(self.node, timeout_sec=left)
 
+    def wait_until(self, ready: Callable[[], bool], timeout: float | None,
+                   entities: Sequence[Any] = ()) -> bool:
+        """
+        Sleep until ``ready()`` (True), the timeout (False) or SIGINT/SIGTERM (raises).
+
+        On the DDS backend the wait is event-driven (discovery and matching wake it); under
+        rclpy it spins the node in 0.1 s slices, as rclpy's own waits poll.
+        """
+        if self.ros.BACKEND == 'dds':
+            done = self.node.context.wait_for(ready, timeout, entities)
+        else:
+            end = None if timeout is None else time.monotonic() + timeout
+            while not (done := ready()) and self.ros.ok():
+                if end is not None and time.monotonic() > end:
+                    break
+                self.ros.spin_once(self.node, timeout_sec=0.1)
+        if not done and not self.ros.ok():
+            raise self.ros.ExternalShutdownException()
+        return bool(done)
+
     def wait_for_type(self, topic: str, timeout: float | None) -> str:
         fq = self.node.resolve_topic_name(topic)
-        end = None if timeout is None else time.monotonic() + timeout
-        warned = False
-        while True:
-            for name, types in self.node.get_topic_names_and_types():
-                if name == fq and types:
-                    return str(types[0])
-            if end is not None and time.monotonic() > end:
+        found: list[str] = []
+
+        def ready() -> bool:
+            found.extend(str(types[0]) for name, types in self.node.get_topic_names_and_types()
+                         if name == fq and types)
+            return bool(found)
+        if not ready():
+            print(f'WARNING: topic [{fq}] does not appear to be published yet', file=sys.stderr)
+            if not self.wait_until(ready, timeout):
                 raise WormError(f'topic {fq} has no publisher (waited {timeout} s)')
-            if not warned:
-                print(f'WARNING: topic [{fq}] does not appear to be published yet',
-                      file=sys.stderr)
-                warned = True
-            self.spin_for(0.1)
+        return found[0]
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -182,10 +200,11 @@ def _pub(args: argparse.Namespace) -> int:
         qos = (ros.QoSProfile(depth=1, durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
                if args.transient_local else ros.QoSProfile(depth=10))
         pub = s.node.create_publisher(cls, args.topic, qos)
-        if times:
-            end = time.monotonic() + args.max_wait_time_secs
-            while pub.get_subscription_count() < 1 and time.monotonic() < end:
-                s.spin_for(0.05)
+        if times and pub.get_subscription_count() < 1:
+            print('Waiting for at least 1 matching subscription(s)...', flush=True)
+            writer = getattr(pub, '_writer', None)  # the DDS backend: its matching wakes us
+            s.wait_until(lambda: pub.get_subscription_count() > 0, args.max_wait_time_secs,
+                         () if writer is None else (writer,))
         count = 0
         print(f'publisher: beginning loop on {pub.topic_name}', flush=True)
         while ros.ok():

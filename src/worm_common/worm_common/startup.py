@@ -1,0 +1,58 @@
+"""
+Signals while a process starts: no traceback before the signal handlers are installed.
+
+Python raises KeyboardInterrupt for a SIGINT from its first line on, so a Ctrl-C (or a launcher's
+SIGINT) that lands while the modules of a node are still being imported prints a traceback. Our
+executables leave SIGINT at its default action instead until ``ros.init()`` (or the ``worm``
+command, once its verbs are loaded) installs the real handlers: a signal at start-up ends the
+process at once, by that signal, as SIGTERM does (exit status 128 + signal in a shell), with
+nothing to clean up yet. Importing this module from a library (a test, a script) changes nothing.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+
+
+__all__ = ['EXECUTABLES', 'guard_startup', 'guard_if_executable', 'restore_keyboard_interrupt',
+           'startup_guarded']
+
+#: The console scripts of the worm packages (their ``setup.py`` entry points).
+EXECUTABLES = frozenset({'worm', 'bus', 'virtual_bus', 'twin', 'planner', 'controller',
+                         'record'})
+
+_guarded = False
+
+
+def guard_startup() -> None:
+    """Leave SIGINT at its default action until handlers are installed (main thread only)."""
+    global _guarded
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        _guarded = True
+
+
+def guard_if_executable(argv0: str) -> None:
+    """``guard_startup()`` if ``argv0`` names one of our executables."""
+    if os.path.basename(argv0) in EXECUTABLES:
+        guard_startup()
+
+
+def startup_guarded() -> bool:
+    """True if ``guard_startup`` took SIGINT's Python handler away."""
+    return _guarded
+
+
+def restore_keyboard_interrupt() -> None:
+    """Give SIGINT its Python meaning (KeyboardInterrupt) back, if the guard took it."""
+    if _guarded and threading.current_thread() is threading.main_thread() and \
+            signal.getsignal(signal.SIGINT) == signal.SIG_DFL:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+guard_if_executable((getattr(sys, 'argv', None) or [''])[0])

@@ -3,7 +3,9 @@ The recorder's ROS side: a ``MessageSource`` over the active runtime (rclpy or t
 
 Discovery comes from the graph (topic names, types and the publishers' offered QoS), messages from
 raw subscriptions whose QoS is compatible with every publisher, as ``ros2 bag record`` chooses it.
-An executor thread delivers the serialized messages; ``close()`` stops it before returning.
+An executor thread delivers the serialized messages; ``close()`` stops it before returning. If
+that thread fails, the next ``topics()`` raises a BagError saying why: the record loop, which
+asks for topics twice a second, then closes the bag and the command reports the failure.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import threading
 import time
 from typing import Any
 
+from worm_bag.errors import BagError
 from worm_bag.qos import QosProfile
 from worm_bag.source import DiscoveredTopic, RawCallback
 from worm_common import messages, ros
@@ -69,17 +72,32 @@ class RuntimeSource:
         self._executor.add_node(self._node)
         self._subscriptions: list[Any] = []
         self._lock = threading.Lock()
+        self._failure: BaseException | None = None
+        self._closing = False
+        self._waiter: Any = None
         self._thread = threading.Thread(target=self._spin, daemon=True, name='recorder-spin')
         self._thread.start()
 
     def _spin(self) -> None:
         try:
             self._executor.spin()
-        except Exception:
+        except ros.ExternalShutdownException:
+            pass
+        except Exception as err:  # kept for topics(), which raises it in the record loop
+            self._failure = err
             return
+        if not self._closing:  # spin returns only when close() or a shutdown stops it
+            self._failure = RuntimeError('the ROS context was shut down')
 
     def topics(self) -> Sequence[DiscoveredTopic]:
-        """Topics with at least one publisher now, with their offered QoS."""
+        """Topics with at least one publisher now, with their offered QoS.
+
+        Raises BagError if the thread that delivers the messages has stopped.
+        """
+        if self._failure is not None:
+            err = self._failure
+            raise BagError(f'recording stopped: the subscription thread failed: '
+                           f'{type(err).__name__}: {err}') from err
         offered = _offered_rclpy if ros.BACKEND == 'rclpy' else _offered_dds
         found = []
         for name, types in self._node.get_topic_names_and_types():
@@ -89,6 +107,21 @@ class RuntimeSource:
             if profiles:
                 found.append(DiscoveredTopic(name, types[0], profiles))
         return found
+
+    def wait_for_change(self, timeout: float) -> bool:
+        """Sleep until discovery changes (True), a signal or shutdown (True) or the timeout.
+
+        Event-driven on the DDS backend; under rclpy it sleeps out the timeout and says True,
+        so that the record loop looks at the graph every time. True as well once the
+        subscription thread has failed, so that the loop's next ``topics()`` reports it.
+        """
+        if ros.BACKEND != 'dds':
+            time.sleep(timeout)
+            return True
+        if self._waiter is None:
+            from worm_common.dds.context import GraphWaiter
+            self._waiter = GraphWaiter(self._node.context)
+        return bool(self._waiter.wait(timeout)) or self._failure is not None
 
     def subscribe(self, topic: DiscoveredTopic, callback: RawCallback) -> None:
         """Deliver every message of ``topic`` to ``callback`` from now on."""
@@ -111,6 +144,9 @@ class RuntimeSource:
 
     def close(self) -> None:
         """Stop every subscription and the executor; no callback runs after this returns."""
+        self._closing = True
+        if self._waiter is not None:
+            self._waiter.close()
         self._executor.shutdown()
         self._thread.join(timeout=5.0)
         self._node.destroy_node()

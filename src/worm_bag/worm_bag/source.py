@@ -110,15 +110,22 @@ def run_record(session: RecordSession, stop: threading.Event, *,
     """
     recorder = session.recorder
     last_progress = clock()
+    # A source that can sleep until discovery changes (the runtime's) is asked for topics only
+    # then; the others every ``discovery_period``.
+    wait_for_change = getattr(session.source, 'wait_for_change', None)
+    changed = True
     try:
         while not stop.is_set() and not session.errors:
-            for topic in session.poll():
+            for topic in session.poll() if changed else ():
                 _say(progress, f'recording {topic.name} [{topic.type_name}]')
             recorder.flush_if_due()
             if progress is not None and clock() - last_progress >= progress_period:
                 last_progress = clock()
                 _say(progress, format_progress(recorder.stats()), end='\r')
-            stop.wait(discovery_period)
+            if wait_for_change is None:
+                stop.wait(discovery_period)
+            else:
+                changed = bool(wait_for_change(discovery_period))
     finally:
         session.source.close()
         stats = recorder.close()

@@ -121,10 +121,15 @@ class DemoMonitor(ros.Node):
 
 def spin_until(node: DemoMonitor, done: Callable[[], bool], timeout: float,
                alive: Callable[[], bool]) -> bool:
-    """Spin ``node`` until ``done()``; False on timeout or when ``alive()`` turns false."""
+    """Spin ``node`` until ``done()``; False on timeout or when ``alive()`` turns false.
+
+    Raises ExternalShutdownException once SIGINT/SIGTERM shut the context down (a stop).
+    """
     end = time.monotonic() + timeout
     while not done():
-        if time.monotonic() > end or not alive() or not ros.ok():
+        if not ros.ok():
+            raise ros.ExternalShutdownException()
+        if time.monotonic() > end or not alive():
             return False
         ros.spin_once(node, timeout_sec=0.2)
     return True

@@ -53,6 +53,10 @@ def _launch(args: argparse.Namespace, out: Path, env: dict[str, str]) -> subproc
                             start_new_session=True)
 
 
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def _stop(proc: subprocess.Popen[bytes]) -> int:
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGINT)
@@ -121,14 +125,21 @@ def run(args: argparse.Namespace) -> int:
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from worm_common import ros
+    # SIGTERM before ros.init() (which takes it over) must not leave the launch behind.
+    signal.signal(signal.SIGTERM, _interrupt)
     launch = _launch(args, out, env)
+    problem: str | None
     try:
         problem = _run_gait(args, launch)
-    except KeyboardInterrupt:
-        problem = 'interrupted'
+    except (KeyboardInterrupt, ros.ExternalShutdownException):
+        problem = None  # SIGINT or SIGTERM: a requested stop
     finally:
         code = _stop(launch)
     _say(f'launch stopped (exit {code}); the bag is closed')
+    if problem is None:
+        _say('stopped on request; no report')
+        return 0
     if problem:
         _say(f'FAILED: {problem}; the last lines of {out / "launch.log"}:')
         print(''.join((out / 'launch.log').read_text(errors='replace').splitlines(True)[-30:]))

@@ -72,6 +72,24 @@ def test_servo_command_is_setpoint_plus_correction_within_limits(procs: ProcessG
     assert ctl.output.count('no joint_commands until') == 1
 
 
+def test_controller_state_error_is_the_error_the_law_used(procs: ProcessGroup) -> None:
+    # A moving setpoint: the law takes it carried to the measurement's stamp, not as sampled.
+    start_controller(procs, 'kp:=0.5', 'kd:=0.0')
+    echo = procs.python('echo', ECHO)
+    start_pub(procs, 'setpoints', 'joint_setpoints', SETPOINT, 'rate:=20.0',
+              'velocity:=[0.5, 0.5, 0.5, 0.5, 0.5]')
+    start_pub(procs, 'states', 'joint_states', [0.0] * 5, 'rate:=30.0',
+              'velocity:=[0.0, 0.0, 0.0, 0.0, 0.0]')
+    states, _ = collect(echo, 'controller/state', 20, lambda r: not r['stale'])
+    carried = 0
+    for state in states:
+        error = np.array(state['error'])
+        np.testing.assert_allclose(error, np.subtract(state['desired'], state['measured']))
+        np.testing.assert_allclose(state['components']['p'], 0.5 * error, atol=1e-12)
+        carried += not np.allclose(state['desired'], SETPOINT)
+    assert carried, 'the setpoint was never carried to the measurement stamp'
+
+
 def test_torque_mode_publishes_limited_efforts(procs: ProcessGroup) -> None:
     start_controller(procs, 'mode:=torque', 'kp:=2.0', 'kd:=0.5', 'output_limit:=0.3')
     echo = procs.python('echo', ECHO)

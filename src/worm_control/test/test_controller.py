@@ -143,3 +143,18 @@ def test_every_law_runs_in_both_modes():
 def test_config_refuses_bad_limits():
     with pytest.raises(ConfigError, match='joint_limits'):
         ControllerConfig.create(joint_limits=[(0.0, -1.0)] * 5)
+
+
+def test_output_carries_the_inputs_the_law_used_setpoint_at_the_measurement_stamp():
+    ctl = Controller(ControllerConfig.create(law='pd', kp=0.5, kd=0.0))
+    setpoint, velocity = np.array([0.1, 0.2, -0.2, -0.2, 0.2]), np.full(5, 0.4)
+    ctl.set_setpoint(NAMES, setpoint, velocity, stamp=1.00)
+    ctl.set_measurement(NAMES, [0.05] * 5, [0.0] * 5, stamp=1.03)
+    out = ctl.update(1.04)
+    np.testing.assert_allclose(out.desired, setpoint + 0.4 * 0.03)
+    np.testing.assert_allclose(out.measured, 0.05)
+    np.testing.assert_allclose(out.error, out.desired - out.measured)
+    np.testing.assert_allclose(out.components['p'], 0.5 * out.error)
+    held = ctl.update(1.04)  # time did not advance: held, with the same inputs shown
+    assert not held.ready
+    np.testing.assert_allclose(held.error, out.error)

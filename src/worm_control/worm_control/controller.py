@@ -60,12 +60,19 @@ def build_law(config: ControllerConfig, model: JointModel | None = None) -> Law:
 
 @dataclass(frozen=True)
 class ControlOutput:
-    """One update: per-joint command (None until ready), components, error and flags."""
+    """
+    One update: per-joint command (None until ready), components, error and flags.
+
+    ``desired``, ``measured`` and ``error = desired − measured`` are what the law used: the
+    setpoint carried to the measurement's stamp, and the measurement.
+    """
 
     names: tuple[str, ...]
     command: np.ndarray | None
     components: dict[str, np.ndarray] = field(default_factory=dict)
     error: np.ndarray | None = None
+    desired: np.ndarray | None = None
+    measured: np.ndarray | None = None
     stale: bool = False
     ready: bool = False
     reason: str = ''
@@ -194,8 +201,15 @@ class Controller:
         m.stamp[idx] = stamp
 
     def _hold(self, reason: str, stale: bool = False) -> ControlOutput:
+        """The last command again; the error as the law would take it now, once it can."""
+        desired = measured = error = None
+        if not (self._setpoint.missing() or self._measured.missing()):
+            desired = _at(self._setpoint, self._measured.stamp)
+            measured = self._measured.position.copy()
+            error = desired - measured
         return ControlOutput(self.config.joint_names, None if self._last is None
-                             else self._last.copy(), stale=stale, ready=False, reason=reason,
+                             else self._last.copy(), error=error, desired=desired,
+                             measured=measured, stale=stale, ready=False, reason=reason,
                              law=self.config.law, mode=self.config.mode)
 
     def update(self, now: float) -> ControlOutput:
@@ -224,5 +238,5 @@ class Controller:
             command = np.clip(_at(sp, now) + out.u, self._limits[:, 0], self._limits[:, 1])
         self._last, self._last_time = command.copy(), now
         return ControlOutput(names, command, out.components, desired - ms.position,
-                             stale=False, ready=True, law=self.config.law,
-                             mode=self.config.mode)
+                             desired, ms.position.copy(), stale=False, ready=True,
+                             law=self.config.law, mode=self.config.mode)

@@ -16,8 +16,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
 from worm_common import messages, ros
 from worm_common.node_main import spin_node
 from worm_common.robot import default_robot
@@ -96,9 +94,6 @@ class ControllerNode(ros.Node):
             self.get_logger().fatal(f'invalid controller parameters: {err}')
             raise
         self._names = self._controller.config.joint_names
-        self._index = {name: i for i, name in enumerate(self._names)}
-        self._desired = np.full(len(self._names), np.nan)
-        self._measured = np.full(len(self._names), np.nan)
         self._refused = {'joint_setpoints': 0, 'joint_states': 0}
         self._reasons: set[str] = set()
         self._status = (0, 'starting')
@@ -139,10 +134,10 @@ class ControllerNode(ros.Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_setpoint(self, msg: Any) -> None:
-        self._accept('joint_setpoints', msg, self._controller.set_setpoint, self._desired)
+        self._accept('joint_setpoints', msg, self._controller.set_setpoint)
 
     def _on_measurement(self, msg: Any) -> None:
-        self._accept('joint_states', msg, self._controller.set_measurement, self._measured)
+        self._accept('joint_states', msg, self._controller.set_measurement)
 
     def _stamp(self, msg: Any) -> float:
         """The message's header stamp (when its data was sampled), else the receive time.
@@ -154,14 +149,12 @@ class ControllerNode(ros.Node):
         stamped = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         return stamped if now - _STAMP_TRUST < stamped <= now + 1e-3 else now
 
-    def _accept(self, topic: str, msg: Any, setter: Any, latest: np.ndarray) -> None:
-        names, positions = list(msg.name), list(msg.position)
+    def _accept(self, topic: str, msg: Any, setter: Any) -> None:
         try:
-            setter(names, positions, list(msg.velocity), stamp=self._stamp(msg))
+            setter(list(msg.name), list(msg.position), list(msg.velocity),
+                   stamp=self._stamp(msg))
         except InputError as err:
             self._refuse(topic, err)
-            return
-        latest[[self._index[n] for n in names]] = positions
 
     def _refuse(self, topic: str, err: InputError) -> None:
         self._refused[topic] += 1
@@ -202,7 +195,6 @@ class ControllerNode(ros.Node):
             self.get_logger().warning(f'clock jumped back by {self._last_now - now:.3f} s; '
                                       'controller reset, waiting for new inputs')
             self._controller.reset()
-            self._desired[:] = self._measured[:] = np.nan
         self._last_now = now
         try:
             out = self._controller.update(now)
@@ -241,9 +233,10 @@ class ControllerNode(ros.Node):
         msg = messages.ControllerState(law=out.law, mode=out.mode, name=list(self._names),
                                        stale=bool(out.stale), output=command)
         msg.header.stamp = stamp
-        msg.desired = [float(v) for v in self._desired]
-        msg.measured = [float(v) for v in self._measured]
-        msg.error = [float(v) for v in self._desired - self._measured]
+        # The law's own error: the setpoint carried to the measurement's stamp, minus it.
+        for field, values in (('desired', out.desired), ('measured', out.measured),
+                              ('error', out.error)):
+            setattr(msg, field, [] if values is None else [float(v) for v in values])
         msg.components = [messages.ControlComponent(name=k, values=[float(x) for x in v])
                           for k, v in out.components.items()]
         return msg

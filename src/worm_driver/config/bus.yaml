@@ -19,11 +19,13 @@
     move_time_ms: 100       # fixed moves and the first move after idle [ms]
     move_time_min_ms: 20
     move_time_max_ms: 1000
+    first_move_speed: 2.0   # [rad/s] fastest first move after idle, watchdog or reconnect
     watchdog_timeout: 0.5   # [s] without joint_commands before on_timeout
     on_timeout: hold        # hold (MOVE_STOP) or unload (torque off)
     on_shutdown: hold       # hold or unload, applied before the node exits
     echo: auto              # off (Hiwonder USB/TTL board), on (one-wire adapter), auto
     timeout: 0.05           # reply timeout of one attempt [s]
+    min_timeout: 0.005      # [s] shortest attempt once reply times are measured (then 2x a retry)
     retries: 2              # extra attempts of a failed read
     temperature_warn: 65.0  # [degC]
     temperature_error: 75.0 # [degC]: the servo is unloaded, ERROR

@@ -102,6 +102,8 @@ def test_a_lost_reply_waits_the_measured_reply_time_not_the_full_timeout():
     assert bus.reply_timeout == pytest.approx(0.005)
     with pytest.raises(ServoNotFoundError, match='of 5 ms'):
         bus.read(1, Command.POS_READ)
+    with pytest.raises(ServoNotFoundError, match='in 3 attempt.* of 5, 10, 20 ms'):
+        bus.read(1, Command.POS_READ, retries=2)
 
 
 def test_reply_timer_follows_slow_replies_within_the_settings():
@@ -111,6 +113,10 @@ def test_reply_timer_follows_slow_replies_within_the_settings():
     for _ in range(30):
         timer.record(0.017)  # an FTDI adapter with its 16 ms latency timer
     assert 0.017 < timer.timeout(settings) < 0.02
+    first = timer.timeout(settings)
+    assert timer.timeout(settings, attempt=1) == pytest.approx(2 * first)  # a retry waits longer
+    assert timer.timeout(settings, attempt=3) == 0.05
     timer.record(0.2)
     assert timer.timeout(settings) == 0.05
-    assert ReplyTimer().timeout(BusSettings(timeout=0.01, min_timeout=0.02)) == 0.01
+    timer.record(0.001)
+    assert timer.timeout(BusSettings(timeout=0.05)) == 0.05  # no min_timeout: no adapting

@@ -134,16 +134,19 @@ class Bus:
         if servo_id == BROADCAST_ID and command is not Command.ID_READ:
             raise BusError(f'{command.name} to the broadcast ID gets no reply')
         request = encode_frame(servo_id, command)
-        timeout = self._timer.timeout(self.settings) if timeout is None else timeout
         retries = self.settings.retries if retries is None else retries
         errors: list[BusError] = []
+        waits: list[float] = []
         with self._lock:
             self.last_failures = ()
             for attempt in range(retries + 1):
                 if attempt:
                     self.counters.retries += 1
+                lost = sum(isinstance(e, BusTimeoutError) for e in errors)
+                waits.append(self._timer.timeout(self.settings, lost) if timeout is None
+                             else timeout)
                 try:
-                    return self._attempt(request, servo_id, command, timeout)
+                    return self._attempt(request, servo_id, command, waits[-1])
                 except (BusTimeoutError, CorruptReplyError, UnexpectedReplyError) as err:
                     errors.append(err)
                     self.last_failures = tuple(errors)
@@ -152,7 +155,7 @@ class Bus:
             note = ECHO_NOTE if ECHO_NOTE in str(errors[-1]) else ''
             raise ServoNotFoundError(
                 f'servo {servo_id}: no reply to {command.name} in {len(errors)} attempt(s) '
-                f'of {timeout * 1000:.0f} ms{note}')
+                f'of {", ".join(dict.fromkeys(f"{w * 1000:.0f}" for w in waits))} ms{note}')
         raise errors[-1]
 
     def collect(self, servo_id: int, command: Command, window: float) -> Collected:

@@ -54,15 +54,16 @@ class BusSettings:
     #: Extra attempts after a failed one.
     retries: int = 2
     echo: EchoMode = EchoMode.AUTO
-    #: Shortest attempt once replies have been timed: an attempt lasts the measured reply time
-    #: plus four deviations (as TCP's retransmission timeout), within [min_timeout, timeout].
-    #: ``min_timeout >= timeout`` turns that off.
-    min_timeout: float = 0.005
+    #: Shortest attempt once replies have been timed: a first attempt lasts the measured reply
+    #: time plus four deviations (as TCP's retransmission timeout), within [min_timeout,
+    #: timeout], and each retry twice as long as the one before. None (or ``>= timeout``): every
+    #: attempt lasts ``timeout``.
+    min_timeout: float | None = None
 
     def __post_init__(self) -> None:
         if not 0.001 <= self.timeout <= 5.0:
             raise DriverConfigError(f'bus timeout {self.timeout} s is outside 0.001..5 s')
-        if not 0.001 <= self.min_timeout <= 5.0:
+        if self.min_timeout is not None and not 0.001 <= self.min_timeout <= 5.0:
             raise DriverConfigError(f'bus min_timeout {self.min_timeout} s is outside 0.001..5 s')
         if not 0 <= self.retries <= 10:
             raise DriverConfigError(f'bus retries {self.retries} is outside 0..10')
@@ -114,9 +115,9 @@ class ReplyTimer:
     """
     How long replies take, smoothed as TCP does (RFC 6298): the attempt timeout it allows.
 
-    ``srtt`` and ``rttvar`` follow each measured reply time; the timeout is
-    ``srtt + 4 * rttvar`` within ``[settings.min_timeout, settings.timeout]``, and the full
-    ``settings.timeout`` until a reply has been timed.
+    ``srtt`` and ``rttvar`` follow each measured reply time; the timeout of a first attempt is
+    ``srtt + 4 * rttvar`` within ``[settings.min_timeout, settings.timeout]``, doubled for each
+    retry, and the full ``settings.timeout`` until a reply has been timed.
     """
 
     def __init__(self) -> None:
@@ -131,11 +132,13 @@ class ReplyTimer:
             self.rttvar = 0.75 * self.rttvar + 0.25 * abs(self.srtt - rtt)
             self.srtt = 0.875 * self.srtt + 0.125 * rtt
 
-    def timeout(self, settings: BusSettings) -> float:
-        """The timeout of the next attempt under ``settings``."""
-        if self.srtt is None or settings.min_timeout >= settings.timeout:
+    def timeout(self, settings: BusSettings, attempt: int = 0) -> float:
+        """The timeout of attempt ``attempt`` (0: the first) under ``settings``."""
+        floor = settings.min_timeout
+        if self.srtt is None or floor is None or floor >= settings.timeout:
             return settings.timeout
-        return min(max(self.srtt + 4 * self.rttvar, settings.min_timeout), settings.timeout)
+        first = max(self.srtt + 4 * self.rttvar, floor)
+        return min(first * 2 ** attempt, settings.timeout)
 
 
 #: Added to a "no reply" error in echo off when only our own request came back.

@@ -70,11 +70,16 @@ class DriverConfig:
     move_time_ms: int = 100
     move_time_min_ms: int = 20
     move_time_max_ms: int = 1000
+    #: Fastest first move after idle (start, watchdog, reconnect) [rad/s]: its move time is at
+    #: least the farthest joint's distance over this speed (the rated speed is 5.5 rad/s).
+    first_move_speed: float = 2.0
     watchdog_timeout: float = 0.5
     on_timeout: SafeAction = SafeAction.HOLD
     on_shutdown: SafeAction = SafeAction.HOLD
     echo: EchoMode = EchoMode.AUTO
     timeout: float = 0.05
+    #: Shortest attempt once replies are timed (see ``BusSettings.min_timeout``) [s].
+    min_timeout: float = 0.005
     retries: int = 2
     temperature_warn: float = _SPEC.temperature_max - 20.0
     temperature_error: float = _SPEC.temperature_max - 10.0
@@ -123,6 +128,7 @@ class DriverConfig:
             ('move_time_ms', 0 <= self.move_time_ms <= _SPEC.move_time_max_ms),
             ('move_time_min_ms', 0 <= self.move_time_min_ms <= self.move_time_max_ms),
             ('move_time_max_ms', self.move_time_max_ms <= _SPEC.move_time_max_ms),
+            ('first_move_speed', 0 < self.first_move_speed <= _SPEC.max_speed),
             ('watchdog_timeout', 0 < self.watchdog_timeout <= 60),
             ('temperature_warn', self.temperature_warn < self.temperature_error),
             ('voltage_min', 0 < self.voltage_min < self.voltage_max),
@@ -135,7 +141,7 @@ class DriverConfig:
             value = getattr(self, name)
             if not ok or (isinstance(value, float) and not math.isfinite(value)):
                 raise DriverConfigError(f'{name} = {value!r} is out of range')
-        BusSettings(self.timeout, self.retries, self.echo)
+        self.bus_settings()
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any]) -> DriverConfig:
@@ -180,7 +186,7 @@ class DriverConfig:
 
     def bus_settings(self) -> BusSettings:
         """Timeout, retries and echo mode of the bus."""
-        return BusSettings(self.timeout, self.retries, self.echo)
+        return BusSettings(self.timeout, self.retries, self.echo, self.min_timeout)
 
     def health_limits(self) -> HealthLimits:
         """Thresholds of the health rules."""

@@ -20,19 +20,27 @@ import time
 
 from worm_driver.bus import Bus, Transport
 from worm_driver.config import DriverConfig, SafeAction
+from worm_driver.counter_window import CounterWindow, Counts
+from worm_driver.driver_reads import ReadCycle
 from worm_driver.driver_types import DriverState, DriverUpdate, JointStateSample, open_serial
 from worm_driver.errors import BusError, DriverError, PortError, ReconfigureError
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
 from worm_driver.link import Link, OPEN_ERRORS
+from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.protocol import BROADCAST_ID, Command
-from worm_driver.servo import Servo, stop_all
-from worm_driver.servo_book import Event, ServoBook
+from worm_driver.servo import stop_all
+from worm_driver.servo_book import ServoBook
+from worm_driver.telemetry import TelemetrySchedule
 
 
-__all__ = ['BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample', 'open_serial']
+__all__ = ['DIAGNOSTICS_WINDOW', 'BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample',
+           'open_serial']
+
+#: Seconds of bus counters the failure ratio and the skipped telemetry on /diagnostics cover.
+DIAGNOSTICS_WINDOW = 1.0
 
 
-class BusDriver:
+class BusDriver(ReadCycle):
     """Owns the bus; see the module docstring. Not thread-safe: call from one executor."""
 
     def __init__(self, config: DriverConfig,
@@ -52,9 +60,9 @@ class BusDriver:
         self._mode = DriverState.IDLE
         self._shut = False
         self._last_command: float | None = None
-        self._next_telemetry = 0.0
+        self._telemetry = TelemetrySchedule(self.mapping.ids, config.telemetry_rate, clock())
         self._events: list[tuple[Level, str]] = []
-        self._seen_failures = (0, 0)
+        self._window = CounterWindow(DIAGNOSTICS_WINDOW)
         self.last_error = ''
 
     @property
@@ -85,22 +93,30 @@ class BusDriver:
             return
         now = self._clock()
         last, active = self._last_command, self._mode is DriverState.ACTIVE
-        time_ms = self.config.move_time_for(now - last if last is not None and active else None)
+        if last is not None and active:
+            time_ms = self.config.move_time_for(now - last)
+        else:  # a first move: from where the joints measure, speed-limited
+            time_ms = first_move_ms(self.config, targets,
+                                    {i: s.position for i, s in self._status.items()})
         self._last_command = now
         self._mode = DriverState.ACTIVE
         self._guard(lambda: self._send_moves(targets, time_ms))
 
     def update(self) -> DriverUpdate:
-        """One timer tick: reconnect, watchdog, position read, telemetry when due. Never raises."""
+        """
+        One read cycle: reconnect, watchdog, positions, then telemetry in the time left.
+
+        ``telemetry`` in the result: a telemetry sweep completed. Never raises.
+        """
         sample = None
         telemetry = False
         now = self._clock()
         if not self._shut and self._connected(now):
             self._guard(lambda: self._watchdog(now))
             sample = self._guard(lambda: self._read_positions(now))
-            if self._bus is not None and now >= self._next_telemetry:
-                self._next_telemetry = now + 1.0 / self.config.telemetry_rate
-                telemetry = self._guard(self._read_telemetry) is not None
+            if self._bus is not None:
+                telemetry = self._guard(lambda: self._read_telemetry(now)) is True
+        self._window.record(self._counts(now))
         events, self._events = tuple(self._events), []
         return DriverUpdate(sample, telemetry, events)
 
@@ -129,7 +145,7 @@ class BusDriver:
         if {'homes', 'directions'} & set(changed):
             self._book.forget_motion()  # a velocity across two calibrations would be wrong
         now = self._clock()
-        self._next_telemetry = min(self._next_telemetry, now + 1.0 / config.telemetry_rate)
+        self._telemetry.retune(config.telemetry_rate, now)
         self._book.retry_by(now + config.missing_retry)
         return changed
 
@@ -147,17 +163,25 @@ class BusDriver:
         return self._book.snapshot(self.mapping.ids)
 
     def diagnostics(self) -> list[Health]:
-        """Health of the bus, then of each servo."""
+        """
+        Health of the bus, then of each servo; changes nothing, so any number may ask.
+
+        The failure ratio and the skipped telemetry cover the last :data:`DIAGNOSTICS_WINDOW`.
+        """
         now = self._clock()
         counters = self._bus.counters.as_dict() if self._bus is not None else {}
-        total = counters.get('requests', 0)
-        failed = counters.get('timeouts', 0)
-        d_total, d_failed = total - self._seen_failures[0], failed - self._seen_failures[1]
-        self._seen_failures = (total, failed)
-        ratio = d_failed / d_total if d_total > 0 else 0.0
+        ratio, skipped = self._window.since(self._counts(now))
+        sweep = self._telemetry.last_sweep
         bus = BusStatus(self.config.port, self.state.value, self._bus is not None,
-                        self.reconnects, ratio, self.last_error, tuple(counters.items()))
+                        self.reconnects, ratio, self.last_error, tuple(counters.items()),
+                        telemetry_skipped=skipped,
+                        telemetry_age=None if sweep is None else now - sweep,
+                        read_cycles=self._window.cycles)
         return [bus_health(bus)] + [servo_health(s, self.limits, now) for s in self.statuses()]
+
+    def _counts(self, now: float) -> Counts:
+        c = self._bus.counters if self._bus is not None else None
+        return Counts(now, c.requests if c else 0, c.timeouts if c else 0, self._telemetry.skipped)
 
     # Internals.
     def _event(self, level: Level, message: str) -> None:
@@ -182,7 +206,9 @@ class BusDriver:
         if not self._link.connect(self.config, now):
             self.last_error = self._link.error
             return False
-        self._load_sent = dict.fromkeys(self._status, False)  # LOAD again before a move
+        self._forget_targets()  # the servos may have lost power: LOAD, hold where they are
+        if self._mode is DriverState.ACTIVE:
+            self._mode = DriverState.IDLE  # the next move is a first move
         self._event(Level.OK, f'bus: connected to {self.config.port}')
         return True
 
@@ -200,9 +226,9 @@ class BusDriver:
         except OPEN_ERRORS as err:
             raise ReconfigureError(f'port {config.port!r} at {config.baud} Bd cannot be opened '
                                    f'({err}); keeping {old.port!r}') from err
-        self._load_sent = dict.fromkeys(self._status, False)  # LOAD again before a move
+        self._forget_targets()
         self._book.forget_motion()
-        self._mode = DriverState.IDLE  # the first move on the new port takes move_time_ms
+        self._mode = DriverState.IDLE  # the first move on the new port is a first move
         self._event(Level.OK, f'bus: switched from {old.port} to {config.port} at '
                               f'{config.baud} Bd')
 
@@ -212,29 +238,21 @@ class BusDriver:
             self._event(Level.ERROR, f'bus: port lost ({err}); reconnecting')
 
     def _send_moves(self, targets: dict[int, int], time_ms: int) -> None:
-        """Preset every joint (unnamed ones keep their target) and start them together."""
+        """Preset every joint (unnamed ones hold; see :mod:`worm_driver.moves`), start them."""
         if self._bus is None:
             return
-        batch: list[tuple[int, Command, tuple[int, ...]]] = []
-        started: list[int] = []
-        for servo_id in self.mapping.ids:
-            status = self._status[servo_id]
-            units = targets.get(servo_id, self._targets.get(servo_id, status.position))
-            if status.safe or units is None:
-                continue
-            self._targets[servo_id] = units
-            if not self._load_sent[servo_id]:
-                batch.append((servo_id, Command.LOAD_OR_UNLOAD_WRITE, (1,)))
-            units = min(max(units, 0), 1000)
-            batch.append((servo_id, Command.MOVE_TIME_WAIT_WRITE, (units, time_ms)))
-            started.append(servo_id)
-        if len(started) == len(self.mapping.ids):
-            batch.append((BROADCAST_ID, Command.MOVE_START, ()))
-        else:  # a broadcast would also start the stale preset of a skipped servo
-            batch += [(servo_id, Command.MOVE_START, ()) for servo_id in started]
-        self._bus.write_many(batch)
-        for servo_id in started:
+        plan = plan_moves(self.mapping.ids, targets, self._targets, self._status,
+                          self._load_sent, time_ms)
+        self._bus.write_many(plan.batch)
+        self._targets.update(plan.targets)
+        for servo_id in plan.started:
             self._load_sent[servo_id] = True
+
+    def _forget_targets(self, *ids: int) -> None:
+        """Joints ``ids`` (all if none): hold where they measure, LOAD before the next move."""
+        for sid in ids or tuple(self._status):
+            self._targets.pop(sid, None)
+            self._load_sent[sid] = False
 
     def _watchdog(self, now: float) -> None:
         if self._mode is not DriverState.ACTIVE or self._last_command is None:
@@ -252,67 +270,7 @@ class BusDriver:
         assert bus is not None
         if action is SafeAction.HOLD:
             stop_all(bus)
+            self._targets.clear()  # stopped short of them: unnamed joints hold where they are
         else:
             bus.write(BROADCAST_ID, Command.LOAD_OR_UNLOAD_WRITE, 0)
-            self._load_sent = dict.fromkeys(self._status, False)
-
-    def _read_positions(self, now: float) -> JointStateSample | None:
-        names: list[str] = []
-        positions: list[float] = []
-        velocities: list[float] = []
-        start = self._clock()
-        for joint in self.mapping.joints:
-            sid = joint.servo_id
-            if self._bus is None:
-                return None
-            units = self._read(sid, Command.POS_READ, now)
-            if units is None:
-                continue
-            angle, speed = self._book.position(joint, units, self._clock())
-            names.append(joint.name)
-            positions.append(angle)
-            velocities.append(speed)
-        if not names:
-            return None
-        stamp = (start + self._clock()) / 2
-        return JointStateSample(stamp, tuple(names), tuple(positions), tuple(velocities))
-
-    def _read(self, sid: int, command: Command, now: float) -> int | None:
-        """One register of one servo (a missing servo only every ``missing_retry``)."""
-        book = self._book
-        if book.skips(sid, now):
-            return None
-        bus = self._bus
-        assert bus is not None
-        try:
-            value = bus.read(sid, command, retries=0 if self._status[sid].missing else None)[0]
-        except PortError:
-            raise
-        except BusError as err:
-            self._note(book.failed(sid, err, bus.last_failures, now, self.config))
-            return None
-        self._note(book.replied(sid, self._clock(), bus.last_failures))
-        return value
-
-    def _note(self, event: Event | None) -> None:
-        if event is not None:
-            self._event(*event)
-
-    def _read_telemetry(self) -> bool:
-        now = self._clock()
-        for sid in self.mapping.ids:
-            temperature = self._read(sid, Command.TEMP_READ, now)
-            voltage = self._read(sid, Command.VIN_READ, now) if temperature is not None else None
-            loaded = self._read(sid, Command.LOAD_OR_UNLOAD_READ, now) if voltage is not None \
-                else None
-            if loaded is None:
-                continue
-            assert temperature is not None and voltage is not None and self._bus is not None
-            self._book.telemetry(sid, temperature, voltage, loaded, now)
-            safe = self._book.safety(sid, self.limits)
-            if safe:  # unload first: if that fails, the next telemetry tries again
-                Servo(self._bus, sid).set_loaded(False)
-                self._load_sent[sid] = False
-            if safe is not None:
-                self._note(self._book.set_safe(sid, safe))
-        return True
+            self._forget_targets()

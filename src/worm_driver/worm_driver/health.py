@@ -90,6 +90,12 @@ class BusStatus:
     failure_ratio: float = 0.0
     last_error: str = ''
     counters: tuple[tuple[str, int], ...] = ()
+    #: Read cycles (over the same window) in which telemetry was due and none fitted.
+    telemetry_skipped: int = 0
+    #: Seconds since the last complete telemetry sweep (None before the first).
+    telemetry_age: float | None = None
+    #: Read cycles over the same window (telemetry is behind when over 20 % were skipped).
+    read_cycles: int = 0
 
 
 def _fmt(value: object) -> str:
@@ -136,18 +142,31 @@ def servo_health(status: ServoStatus, limits: HealthLimits, now: float) -> Healt
 
 
 def bus_health(status: BusStatus) -> Health:
-    """Disconnected ERROR; watchdog, reconnects or >5 % failed transactions WARN."""
+    """
+    Disconnected ERROR; watchdog, > 5 % failed transactions or much skipped telemetry WARN.
+
+    Telemetry skipped in over 20 % of the read cycles is a WARN; any skipped is named.
+    """
     values = (('port', status.port), ('state', status.state),
               ('reconnects', str(status.reconnects)),
               ('failure_ratio', f'{status.failure_ratio:.3f}'),
+              ('telemetry_skipped', str(status.telemetry_skipped)),
+              ('telemetry_age', _fmt(status.telemetry_age)),
+              ('read_cycles', str(status.read_cycles)),
               ('last_error', status.last_error)) + tuple(
                   (k, str(v)) for k, v in status.counters)
     if not status.connected:
         return Health('bus', Level.ERROR, f'port {status.port} unavailable: '
                                           f'{status.last_error or "not connected"}', values)
+    skipped = ''
+    if status.telemetry_skipped:
+        age = 'none yet' if status.telemetry_age is None else f'{status.telemetry_age:.1f} s ago'
+        skipped = (f'telemetry skipped in {status.telemetry_skipped} of {status.read_cycles} '
+                   f'read cycles, positions first (last full sweep {age})')
     if status.state == 'watchdog':
         return Health('bus', Level.WARN, 'no joint command within the watchdog timeout', values)
-    if status.failure_ratio > 0.05:
-        return Health('bus', Level.WARN,
-                      f'{status.failure_ratio:.0%} of transactions failed', values)
-    return Health('bus', Level.OK, f'{status.state}', values)
+    failed = status.failure_ratio > 0.05
+    if failed or status.telemetry_skipped > 0.2 * status.read_cycles:
+        failures = f'{status.failure_ratio:.0%} of transactions failed' if failed else ''
+        return Health('bus', Level.WARN, '; '.join(filter(None, (failures, skipped))), values)
+    return Health('bus', Level.OK, '; '.join(filter(None, (status.state, skipped))), values)

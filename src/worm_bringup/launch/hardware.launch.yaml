@@ -18,6 +18,7 @@ launch:
         pkg: worm_driver
         exec: bus
         name: bus
+        on_exit: shutdown     # no bus, no robot: the launch ends (ros2 launch and worm launch)
         param:
         - {from: $(find-pkg-share worm_driver)/config/bus.yaml}
         - {name: port, value: $(var port)}

@@ -26,6 +26,7 @@ launch:
     pkg: worm_control
     exec: controller
     name: controller
+    on_exit: shutdown         # nothing may drive the joints without it: the launch ends
     param:
     - {from: $(find-pkg-share worm_control)/config/controller.yaml}
     - {name: law, value: $(var law)}

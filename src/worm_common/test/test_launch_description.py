@@ -65,10 +65,23 @@ def test_bad_condition_value_is_refused() -> None:
         parse_launch(LAUNCH, {'use_twin': 'maybe'})
 
 
-def test_unknown_launch_argument_is_named_with_declared_ones() -> None:
-    with pytest.raises(LaunchError, match=r"unknown launch argument\(s\) \['bogus'\]; "
-                                          r"declared: \['mode', 'use_twin'\]"):
-        parse_launch(LAUNCH, {'bogus': '1'})
+def test_undeclared_launch_argument_is_set_and_named_as_ros2_launch_sets_it() -> None:
+    plan = parse_launch(LAUNCH, {'bogus': '1'})
+    assert plan.undeclared == ('bogus',) and plan.configurations['bogus'] == '1'
+    assert parse_launch(LAUNCH, {}).nodes == plan.nodes
+
+
+def test_include_is_not_scoped_as_in_launch(tmp_path: Path) -> None:
+    inner = tmp_path / 'inner.launch.yaml'
+    inner.write_text('launch:\n- let: {name: set_inside, value: kept}\n'
+                     '- push-ros-namespace: {namespace: pushed}\n')
+    text = (f'launch:\n- include:\n    file: {inner}\n    arg: [{{name: given, value: g}}]\n'
+            '- node: {pkg: p, exec: $(var set_inside), name: $(var given)}\n'
+            f'- group: {{children: [{{include: {{file: {inner}}}}}]}}\n'
+            '- node: {pkg: p, exec: after_group}\n')
+    nodes = parse_launch(text, {}).nodes
+    assert [(n.executable, n.name, n.namespace) for n in nodes] == [
+        ('kept', 'g', '/pushed'), ('after_group', None, '/pushed')]
 
 
 def test_missing_required_argument_is_refused() -> None:

@@ -88,16 +88,22 @@ def test_output_lines_are_prefixed_with_the_process_label() -> None:
     out.wait_for('[INFO] [listener-2]: process has finished cleanly')
 
 
-def test_a_failing_process_stops_the_others_and_fails_the_launch(tmp_path: Path) -> None:
+def test_a_failing_process_is_reported_and_the_others_keep_running(tmp_path: Path) -> None:
+    # As ros2 launch: a death is reported, the rest go on; on_exit: shutdown is what stops all.
     out, err = LineStream(), LineStream()
     flag = tmp_path / 'ready'
     specs = [ProcessSpec('spin-1', python(SPIN, str(flag))),
-             ProcessSpec('crash-2', python(after(flag, 'print("dying"); raise SystemExit(3)')))]
-    thread, result = run_in_thread(LaunchRunner(specs, out, err, sigint_timeout=5.0))
+             ProcessSpec('crash-2', python(after(flag, 'raise SystemExit(3)'))),
+             ProcessSpec('after-3', python(after(flag, 'print("still here")')))]
+    runner = LaunchRunner(specs, out, err, sigint_timeout=5.0)
+    thread, result = run_in_thread(runner)
     err.wait_for('[ERROR] [crash-2]: process has died')
+    out.wait_for('[after-3] still here')
+    assert thread.is_alive() and not any('[spin-1] bye' in line for line in out.seen)
+    runner._on_signal(signal.SIGINT, None)
     out.wait_for('[spin-1] bye')
     thread.join(timeout=20)
-    assert result == [1]
+    assert result == [0]
 
 
 def test_on_exit_shutdown_stops_the_rest_with_success(tmp_path: Path) -> None:
@@ -201,6 +207,6 @@ def test_plan_processes_accepts_a_command_hook() -> None:
 
 
 @pytest.mark.parametrize('code', [0, 4])
-def test_exit_code_reflects_a_lone_process(code: int) -> None:
+def test_the_launch_exits_zero_whatever_its_processes_returned(code: int) -> None:
     specs = [ProcessSpec('one-1', python(f'raise SystemExit({code})'))]
-    assert LaunchRunner(specs, LineStream(), LineStream()).run() == (1 if code else 0)
+    assert LaunchRunner(specs, LineStream(), LineStream()).run() == 0  # as ros2 launch

@@ -147,6 +147,7 @@ def test_worm_launch_print_and_show_args(prefix: Path, tmp_path: Path) -> None:
     printed = run_module('worm_common.cli', 'launch', '--print', str(launch_file), 'greeting:=x')
     assert printed.returncode == 0, printed.stderr
     assert 'worm_common.verbs.run fake_pkg echo_args x --ros-args' in printed.stdout
-    bad = run_module('worm_common.cli', 'launch', str(launch_file), 'nope:=1')
-    assert bad.returncode == 1
-    assert "unknown launch argument(s) ['nope']; declared: ['greeting']" in bad.stderr
+    extra = run_module('worm_common.cli', 'launch', '--print', str(launch_file), 'nope:=1')
+    assert extra.returncode == 0, extra.stderr
+    assert "argument(s) ['nope'] are not declared (declared: ['greeting']); set anyway" \
+        in extra.stderr

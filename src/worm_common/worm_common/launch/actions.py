@@ -83,6 +83,8 @@ class LaunchPlan:
     nodes: tuple[NodeAction, ...]
     arguments: tuple[DeclaredArgument, ...]
     configurations: Mapping[str, str] = field(default_factory=dict)
+    #: Command-line arguments no ``arg`` declares (set anyway, as ros2 launch does).
+    undeclared: tuple[str, ...] = ()
 
 
 def render_parameter_value(value: ScalarValue | Sequence[ScalarValue]) -> str:

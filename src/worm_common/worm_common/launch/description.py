@@ -5,8 +5,9 @@ The subset of ``launch_yaml``/``launch_ros`` understood: a top-level ``launch:``
 ``arg`` (name, default, description, choice), ``let`` (name, value), ``node`` (pkg, exec, name,
 namespace, param, remap, args, ros_args, exec_name, output, respawn, respawn_delay,
 ``on_exit: shutdown``), ``group`` (scoped children, with ``push-ros-namespace``) and
-``include`` (file, arg); every action takes ``if``/``unless``. Node parameters given by value
-are typed as launch_ros does (substitute, then read as YAML) and passed with ``-p``.
+``include`` (file, arg; not scoped, as launch's); every action takes ``if``/``unless``. Node
+parameters given by value are typed as launch_ros does (substitute, then read as YAML) and
+passed with ``-p``.
 """
 
 from __future__ import annotations
@@ -223,18 +224,25 @@ def _group(scope: _Scope, body: Any, state: _State) -> None:
 
 
 def _include(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
+    """
+    As launch's IncludeLaunchDescription: not scoped.
+
+    The arguments are set as launch configurations of the including scope, in order, and
+    whatever the included file sets (``let``, ``arg`` defaults, ``push-ros-namespace``) stays
+    set after it, as if the file were written in place; a ``group`` around it scopes it.
+    """
     _check_keys(body, 'include', {'file', 'arg'})
     path = Path(_text(scope, _require(body, 'file', 'include'), 'include file'))
-    configs = dict(scope.ctx.configurations)
     for entry in body.get('arg') or ():
-        configs[_text(scope, _require(entry, 'name', 'arg'), 'arg name')] = _text(
-            scope, _require(entry, 'value', 'arg'), 'arg value')
+        scope.ctx.configurations[_text(scope, _require(entry, 'name', 'arg'), 'arg name')] = \
+            _text(scope, _require(entry, 'value', 'arg'), 'arg value')
     try:
         text = state.read_file(path)
     except OSError as err:
         raise LaunchError(f'cannot read included launch file {str(path)!r}: {err}') from err
-    ctx = replace(scope.ctx, configurations=configs, current_file=path)
-    _actions(_Scope(ctx, scope.namespace), _root_list(text, str(path)), state)
+    inner = _Scope(replace(scope.ctx, current_file=path), scope.namespace)  # same configurations
+    _actions(inner, _root_list(text, str(path)), state)
+    scope.namespace = inner.namespace
 
 
 _ACTIONS: dict[str, Callable[[_Scope, Any, _State], None]] = {
@@ -275,8 +283,9 @@ def parse_launch(text: str, arguments: Mapping[str, str], *,
     """
     Read a YAML launch description with command-line ``arguments`` (``name:=value`` pairs).
 
-    Raises LaunchError for malformed files, failed substitutions, missing required arguments
-    and arguments that no ``arg`` of the description declares.
+    Raises LaunchError for malformed files, failed substitutions and missing required
+    arguments. Arguments that no ``arg`` declares are set anyway, as ros2 launch sets them;
+    the plan names them in ``undeclared`` (``worm launch`` warns about them).
     """
     ctx = replace(context or SubstitutionContext(), configurations=dict(arguments),
                   current_file=source)
@@ -288,11 +297,8 @@ def parse_launch(text: str, arguments: Mapping[str, str], *,
         raise LaunchError(f'{where}: {err}' if not str(err).startswith(where) else str(err)
                           ) from err
     declared = tuple({a.name: a for a in state.declared}.values())
-    unknown = sorted(set(arguments) - {a.name for a in declared})
-    if unknown:
-        raise LaunchError(f'{where}: unknown launch argument(s) {unknown}; declared: '
-                          f'{[a.name for a in declared]}')
-    return LaunchPlan(tuple(state.nodes), declared, ctx.configurations)
+    undeclared = tuple(sorted(set(arguments) - {a.name for a in declared}))
+    return LaunchPlan(tuple(state.nodes), declared, ctx.configurations, undeclared)
 
 
 def load_launch_file(path: Path, arguments: Mapping[str, str], *,

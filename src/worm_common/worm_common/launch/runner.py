@@ -4,9 +4,11 @@ Run the processes of a launch plan: prefixed output, signal forwarding, orderly 
 Each process gets a label ``<exec_name or executable>-<n>`` as ros2 launch gives it, and every
 line it prints is shown as ``[label] line``. SIGINT or SIGTERM to the runner sends SIGINT to
 every process, then SIGTERM after ``sigint_timeout`` and SIGKILL after ``sigterm_timeout``
-more, as launch escalates. Unlike ros2 launch, which keeps going, a process that exits
-non-zero stops the others and the runner exits 1; a node with ``on_exit: shutdown`` stops
-the others whenever it exits. ``respawn`` restarts a node after ``respawn_delay``.
+more, as launch escalates. As in ros2 launch, a process that exits (even non-zero) leaves the
+others running, and the runner exits 0 once all have ended; a node with ``on_exit: shutdown``
+stops the others whenever it exits (the shipped launch files put it where safety needs it).
+``respawn`` restarts a node after ``respawn_delay``. A process that cannot be started at all
+stops the launch with exit 1, as an error in ros2 launch's event loop does.
 """
 
 from __future__ import annotations
@@ -92,7 +94,9 @@ class LaunchRunner:
         self._env = {**os.environ, 'PYTHONUNBUFFERED': '1', **(env or {})}
         self._clock = clock
         self._lock = threading.Lock()
-        self._exits: queue.Queue[tuple[_Child, int]] = queue.Queue()
+        #: Exits of children, and (None, signal) from the signal handler: a SimpleQueue, whose
+        #: put is reentrant (safe in a handler that interrupts a get of the same thread).
+        self._exits: queue.SimpleQueue[tuple[_Child | None, int]] = queue.SimpleQueue()
         self._signal: int | None = None
         self._stop = False
         self._code = 0
@@ -138,6 +142,7 @@ class LaunchRunner:
 
     def _on_signal(self, signum: int, frame: object) -> None:
         self._signal = signum
+        self._exits.put((None, signum))  # wakes the loop's wait at once
 
     def _report(self, child: _Child, code: int) -> None:
         assert child.proc is not None
@@ -156,11 +161,7 @@ class LaunchRunner:
             child.restart_at = self._clock() + child.spec.respawn_delay
             return False
         child.done = True
-        if stopping:
-            return False
-        if code != 0:
-            self._code = 1
-        return code != 0 or child.spec.shutdown_on_exit
+        return not stopping and child.spec.shutdown_on_exit
 
     def _running(self) -> list[_Child]:
         return [c for c in self._children if not c.done and c.restart_at is None]
@@ -176,10 +177,16 @@ class LaunchRunner:
     def _drain(self, deadline: float) -> None:
         while self._running() and self._clock() < deadline:
             try:
-                child, code = self._exits.get(timeout=0.05)
+                child, code = self._exits.get(timeout=max(0.0, deadline - self._clock()))
             except queue.Empty:
                 continue
-            self._handle_exit(child, code, stopping=True)
+            if child is not None:
+                self._handle_exit(child, code, stopping=True)
+
+    def _next_wait(self) -> float:
+        """Seconds until the next respawn is due (at most one, to look at the clock)."""
+        due = [c.restart_at - self._clock() for c in self._children if c.restart_at is not None]
+        return max(0.0, min([1.0, *due]))
 
     def _shutdown(self) -> None:
         for child in self._children:
@@ -205,10 +212,10 @@ class LaunchRunner:
                 if child.restart_at is not None and now >= child.restart_at:
                     self._start(child)
             try:
-                child, code = self._exits.get(timeout=0.05)
+                child, code = self._exits.get(timeout=self._next_wait())
             except queue.Empty:
                 continue
-            if self._handle_exit(child, code, stopping=False):
+            if child is not None and self._handle_exit(child, code, stopping=False):
                 return
 
     def run(self) -> int:

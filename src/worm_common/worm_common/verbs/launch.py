@@ -77,6 +77,10 @@ def _run(args: argparse.Namespace) -> int:
     context = SubstitutionContext(environ=dict(os.environ), find_share=find_package_share,
                                   find_prefix=find_package_prefix)
     plan = load_launch_file(path, arguments, context=context)
+    if plan.undeclared:
+        print(f'[WARNING] [launch]: {path}: argument(s) {list(plan.undeclared)} are not '
+              f'declared (declared: {[a.name for a in plan.arguments]}); set anyway, as '
+              'ros2 launch does', file=sys.stderr)
     if args.show_args:
         _show_arguments(plan)
         return 0

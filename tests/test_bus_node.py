@@ -218,6 +218,18 @@ def test_bad_joint_commands_are_refused_and_the_node_keeps_driving(
     diag, _ = collect(probe, '/diagnostics', 1, after=line)
     assert int(diag[0]['status']['bus']['values']['refused_commands']) > 10
     assert bus.popen.poll() is None
+    # Repeats are logged one per 2 s (docs/driver.md), the first of each reason at once.
+    bus.wait_for(r'refused so far')
+    deadline = time.monotonic() + 10.0
+    while sum('refused so far' in x for x in bus.lines) < 3 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    refusals = [(float(m.group(1)), 'refused so far' in x) for x in bus.lines
+                if (m := re.search(r'\[(\d+\.\d+)\].*refused a joint_commands message', x))]
+    repeats = [t for t, repeat in refusals if repeat]
+    assert len(repeats) >= 3, bus.output()
+    gaps = [b[0] - a[0] for a, b in zip(refusals, refusals[1:], strict=False) if b[1]]
+    print(f'\nrefusal log: {len(refusals)} lines, gaps before repeats {gaps}')
+    assert min(gaps) > 1.9
 
 
 @pytest.mark.parametrize(('sig', 'action', 'loaded'), [

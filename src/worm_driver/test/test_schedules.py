@@ -7,6 +7,7 @@ from worm_driver.counter_window import CounterWindow, Counts
 from worm_driver.health import bus_health, BusStatus, Level, ServoStatus
 from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.protocol import BROADCAST_ID, Command
+from worm_driver.refusals import RefusalLog
 from worm_driver.telemetry import TelemetrySchedule
 
 
@@ -78,3 +79,14 @@ def test_a_first_move_takes_as_long_as_the_speed_limit_needs():
     assert first_move_ms(config, {1: 510}, {1: 500}) == 100        # 10 units: the floor
     assert first_move_ms(config, {1: 739}, {1: 500}) == 1002       # 239 units ~ 1.0 rad
     assert first_move_ms(config, {1: 739}, {1: None}) == 4189      # unknown: 1000 units
+
+
+def test_refusals_log_each_reason_once_then_one_line_per_two_seconds():
+    log = RefusalLog(period=2.0)
+    reasons = ['nan', 'nan', 'unknown', 'nan'] + ['unknown'] * 20  # one each 0.25 s
+    lines = [(t * 0.25, log.note(reason, t * 0.25)) for t, reason in enumerate(reasons)]
+    logged = [(t, line) for t, line in lines if line is not None]
+    assert logged[:2] == [(0.0, 'refused a joint_commands message: nan'),
+                          (0.5, 'refused a joint_commands message: unknown')]
+    assert [t for t, _ in logged[2:]] == [2.5, 4.5]  # not at 0.25 or 0.75
+    assert logged[2][1].endswith('unknown (11 refused so far)') and log.count == 24

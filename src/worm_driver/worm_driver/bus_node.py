@@ -39,6 +39,7 @@ from worm_driver.driver import BusDriver, DriverState, DriverUpdate
 from worm_driver.errors import DriverConfigError, MappingError
 from worm_driver.handover import ConfigHandover
 from worm_driver.health import Level
+from worm_driver.refusals import RefusalLog
 
 
 __all__ = ['BusNode', 'main']
@@ -50,6 +51,8 @@ QUEUE_DEPTH = 10
 RECONFIGURE_WAIT = 5.0
 _DIAGNOSTICS_PERIOD = 1.0
 _REASONS_LOGGED = 32
+#: Seconds between two logged refusals once each distinct reason has been logged once.
+REFUSAL_LOG_PERIOD = 2.0
 
 
 class BusNode(ros.Node):
@@ -75,8 +78,7 @@ class BusNode(ros.Node):
         self._handover = ConfigHandover(self._cv, RECONFIGURE_WAIT)
         self._stopping = False
         self._dropped = 0
-        self._refused = 0
-        self._reasons: set[str] = set()
+        self._refusals = RefusalLog(REFUSAL_LOG_PERIOD, _REASONS_LOGGED)
         self._reads: deque[float] = deque(maxlen=256)
         self._shutdown_on_bus = False
         self._joint_states = self.create_publisher(messages.JointState, 'joint_states', 10)
@@ -184,14 +186,9 @@ class BusNode(ros.Node):
             self._refuse(str(err))
 
     def _refuse(self, reason: str) -> None:
-        self._refused += 1
-        if reason not in self._reasons and len(self._reasons) < _REASONS_LOGGED:
-            self._reasons.add(reason)
-            self.get_logger().warning(f'refused a joint_commands message: {reason}')
-        else:
-            self.get_logger().warning(f'refused a joint_commands message: {reason} '
-                                      f'({self._refused} refused so far)',
-                                      throttle_duration_sec=2.0)
+        line = self._refusals.note(reason, time.monotonic())
+        if line is not None:
+            self.get_logger().warning(line)
 
     def _stamp_ns(self, monotonic: float | None = None) -> int:
         """Node-clock time of a ``time.monotonic()`` instant (now if None)."""
@@ -225,7 +222,8 @@ class BusNode(ros.Node):
             healths[0] = replace(bus, message=f'{bus.message}: {c.on_timeout.value} applied')
         extra = {'on_timeout': c.on_timeout.value, 'on_shutdown': c.on_shutdown.value,
                  'read_rate_hz': f'{self._read_rate():.1f}',
-                 'refused_commands': str(self._refused), 'dropped_commands': str(self._dropped)}
+                 'refused_commands': str(self._refusals.count),
+                 'dropped_commands': str(self._dropped)}
         self._diagnostics.publish(diagnostic_array(healths, c.port, d.mapping.ids, extra,
                                                    self._stamp_ns()))
 

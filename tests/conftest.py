@@ -40,6 +40,12 @@ def procs(request: pytest.FixtureRequest, ros_env: dict[str, str]):
         sys.stderr.write(group.report())
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The check for processes left running (test_zz_no_process_left.py) runs last."""
+    last = [i for i in items if i.name == 'test_no_process_of_the_suite_is_left_running']
+    items[:] = [i for i in items if i not in last] + last
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):  # type: ignore[type-arg]
     outcome = yield

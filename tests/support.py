@@ -19,13 +19,26 @@ from typing import Any, Callable, Iterator, Sequence
 VENV_BIN = Path(sys.executable).parent
 
 
-def executable(name: str) -> str:
-    """A console script: beside the interpreter (.venv), else on PATH (a colcon install)."""
+def executable(name: str, package: str | None = None) -> str:
+    """
+    A console script, found as ``ros2 run`` finds it.
+
+    Beside the interpreter (the .venv), else ``<prefix>/lib/<package>/<name>`` for each prefix
+    of ``AMENT_PREFIX_PATH`` (a colcon install puts console scripts there, not on PATH; any
+    package when none is given), else on PATH.
+    """
     beside = VENV_BIN / name
-    return str(beside) if beside.exists() else (shutil.which(name) or name)
+    if beside.exists():
+        return str(beside)
+    for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+        lib = Path(prefix) / 'lib'
+        for path in sorted(lib.glob(f'{package or "*"}/{name}')):
+            if path.is_file() and os.access(path, os.X_OK):
+                return str(path)
+    return shutil.which(name) or name
 
 
-WORM = executable('worm')
+WORM = executable('worm', 'worm_common')
 
 
 def ros_environment(domain_id: int, tmp_path: Path) -> dict[str, str]:

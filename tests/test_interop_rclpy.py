@@ -102,8 +102,8 @@ def test_ros2_cli_sees_a_dds_backend_node_and_echoes_its_topic(procs: ProcessGro
     _start(procs, 'pub', 'dds', 'pub', '/interop/echo', 'worm_msgs/msg/GaitStatus',
            json.dumps(SAMPLES['worm_msgs/msg/GaitStatus']))
     env = dict(procs.env, WORM_RUNTIME='rclpy')
-    echo = subprocess.run(['ros2', 'topic', 'echo', '--once', '/interop/echo'], env=env,
-                          capture_output=True, text=True, timeout=60)
+    echo = subprocess.run(['ros2', 'topic', 'echo', '--once', '--no-daemon', '/interop/echo'],
+                          env=env, capture_output=True, text=True, timeout=60)
     assert 'phase: A->B' in echo.stdout, echo.stderr
     nodes = subprocess.run(['ros2', 'node', 'list', '--no-daemon'], env=env,
                            capture_output=True, text=True, timeout=60)

@@ -93,7 +93,9 @@ def _ros2_param(args: argparse.Namespace) -> None:
     from worm_common import ros
     if ros.BACKEND != 'rclpy' or shutil.which('ros2') is None:
         return
-    argv = ['ros2', 'param', args.param_verb]
+    # --no-daemon: discovery in this process's environment (a daemon keeps the one it started
+    # with) and no ros2-daemon left running; we wait for the node with our own --timeout.
+    argv = ['ros2', 'param', args.param_verb, '--no-daemon']
     if args.param_verb != 'list':  # ros2 param list has no --timeout (Jazzy)
         argv += ['--timeout', str(max(1, math.ceil(args.timeout)))]  # our wait for the node
     argv += ['--', args.node]  # values like -2.0 stay values

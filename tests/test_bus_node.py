@@ -119,6 +119,31 @@ def test_commands_move_the_servos_and_the_watchdog_unloads_when_they_stop(
             after=line)
 
 
+def test_after_a_watchdog_unload_a_partial_command_does_not_snap_the_other_joints_back(
+        procs: ProcessGroup, tmp_path: Path) -> None:
+    # The issue's repro: unloaded joints fall (limp, 300 units/s towards mid-range); a command
+    # of joint_1 alone must hold joints 2-5 where they measure, not drive them to 0.1 rad.
+    _, link = start_virtual_bus(procs, tmp_path, '--fault', 'limp=300')
+    bus = start_bus(procs, link, 'on_timeout:=unload')
+    probe = procs.python('probe', PROBE)
+    collect(probe, 'joint_states', 1, lambda r: r['name'] == NAMES)
+    start_pub(procs, 'all', [0.1] * 5, 'count:=50').wait_for('sent 50')
+    bus.wait_for(r'WARN.*no joint command for .*: unload')
+    line = len(probe.lines)
+    # joint_5 falls from 0.1 rad (390 units) to mid-range (500): 26 degrees
+    _, line = collect(probe, 'joint_states', 1, lambda r: r['name'] == NAMES
+                      and r['position'][4] > 0.5, after=line)
+    settled, line = collect(probe, 'joint_states', 5, lambda r: r['name'] == NAMES, after=line)
+    start_pub(procs, 'one', [0.0], 'names:=[joint_1]', 'count:=10').wait_for('sent 10')
+    after, _ = collect(probe, 'joint_states', 25, lambda r: r['name'] == NAMES,
+                       after=len(probe.lines))
+    during = [r for _, r in json_records(probe, line) if r.get('topic') == 'joint_states']
+    held = settled[-1]['position']
+    worst = max(abs(r['position'][i] - held[i]) for r in during + after for i in (1, 2, 3, 4))
+    print(f'\nunnamed joints after the partial command: worst move {math.degrees(worst):.1f} deg')
+    assert worst < math.radians(3.0)  # the stale 0.1 rad targets were 14-26 degrees away
+
+
 def test_unplug_and_replug_resumes_joint_states_within_one_second(
         procs: ProcessGroup, tmp_path: Path) -> None:
     emu, link = start_virtual_bus(procs, tmp_path)

@@ -41,6 +41,24 @@ def executable(name: str, package: str | None = None) -> str:
 WORM = executable('worm', 'worm_common')
 
 
+def processes_marked(base: str) -> list[tuple[int, str]]:
+    """(pid, command line) of live processes whose ``WORM_TEST_TMP`` is under ``base``."""
+    found = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+            state = (entry / 'stat').read_text().rsplit(')', 1)[1].split()[0]
+            cmdline = (entry / 'cmdline').read_bytes().replace(b'\0', b' ')
+        except OSError:  # gone meanwhile, or not ours to read
+            continue
+        if state != 'Z' and any(v.startswith(b'WORM_TEST_TMP=' + base.encode())
+                                for v in environ):
+            found.append((int(entry.name), cmdline.decode('utf-8', 'replace').strip()))
+    return found
+
+
 def ros_environment(domain_id: int, tmp_path: Path) -> dict[str, str]:
     """A copy of os.environ for one test: its own domain and tag, loopback-only discovery."""
     env = dict(os.environ)

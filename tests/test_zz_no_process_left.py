@@ -9,32 +9,12 @@ Executables are found as ``ros2 run`` finds them (tests/support.executable).
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 import time
 
 import pytest
 
-from tests.support import executable
-
-
-def _marked(base: str) -> list[tuple[int, str]]:
-    """(pid, command line) of live processes whose WORM_TEST_TMP is under ``base``."""
-    found = []
-    for entry in Path('/proc').iterdir():
-        if not entry.name.isdigit() or int(entry.name) == os.getpid():
-            continue
-        try:
-            environ = (entry / 'environ').read_bytes().split(b'\0')
-            state = (entry / 'stat').read_text().rsplit(')', 1)[1].split()[0]
-            cmdline = (entry / 'cmdline').read_bytes().replace(b'\0', b' ').decode('utf-8',
-                                                                                    'replace')
-        except OSError:  # gone meanwhile, or not ours to read
-            continue
-        if state != 'Z' and any(v.startswith(b'WORM_TEST_TMP=' + base.encode())
-                                for v in environ):
-            found.append((int(entry.name), cmdline.strip()))
-    return found
+from tests.support import executable, processes_marked
 
 
 def test_executables_are_found_in_a_colcon_install_as_ros2_run_finds_them(
@@ -52,6 +32,6 @@ def test_no_process_of_the_suite_is_left_running(tmp_path_factory: pytest.TempPa
                                                  ) -> None:
     base = str(tmp_path_factory.getbasetemp())
     deadline = time.monotonic() + 10.0
-    while (left := _marked(base)) and time.monotonic() < deadline:
+    while (left := processes_marked(base)) and time.monotonic() < deadline:
         time.sleep(0.2)  # a poll, bounded: processes stopped by the last teardown may be exiting
     assert not left, 'left running:\n' + '\n'.join(f'{pid}: {cmd}' for pid, cmd in left)

@@ -6,6 +6,12 @@ Record (``BagRecorder``, fed serialized messages by a ``MessageSource``) into ba
 (``worm bag compare``).
 """
 
+# worm_common first: its start-up guard (worm_common.startup) must be set before the heavy
+# imports below, so that a signal while they run ends ``record`` without a traceback.
+import worm_common  # noqa: F401
+
+
+# isort: split
 from worm_bag.qos import DEFAULT_QOS, QosProfile, SENSOR_DATA_QOS
 from worm_bag.recorder import BagRecorder, format_progress, RecorderStats
 

@@ -76,3 +76,13 @@ def test_max_step_length_is_2l_for_the_90_deg_limits() -> None:
 def test_hump_angle_raises_outside_the_geometry() -> None:
     with pytest.raises(GaitParameterError, match='η = 0.5 m is outside'):
         hump_angle(0.5, ROBOT.pitch)
+
+
+@pytest.mark.parametrize('eta', [0.15241, 0.1524001, 0.15240000001])
+def test_ik_refusal_just_past_the_limit_prints_an_angle_outside_the_range(eta: float) -> None:
+    reason = solve_step(eta).reason
+    found = re.search(r'at ([+-][\d.]+)° in pose \w+, outside its range '
+                      r'\[([+-][\d.]+)°, ([+-][\d.]+)°\]', reason)
+    assert found is not None, reason
+    angle, lo, hi = (float(g) for g in found.groups())
+    assert not lo <= angle <= hi, reason

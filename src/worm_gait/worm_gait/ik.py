@@ -59,13 +59,23 @@ def hump_angle(eta: float, pitch: float) -> float:
     return math.acos(1.0 - eta / (2.0 * pitch))
 
 
+def _decimals(angle: float, bound: float) -> int:
+    """Decimals (at least 2) that show ``angle`` [rad] apart from ``bound`` in degrees."""
+    for decimals in range(2, 13):
+        if f'{math.degrees(angle):.{decimals}f}' != f'{math.degrees(bound):.{decimals}f}':
+            return decimals
+    return 12
+
+
 def _limit_violation(theta: float, robot: RobotParameters) -> str:
     limits = robot.limits()
     for pose in hump_poses(theta, robot.n_joints):
         for joint, angle, (lo, hi) in zip(robot.joints, pose.angles, limits, strict=True):
             if not lo <= angle <= hi:
-                return (f'θ = {math.degrees(theta):.2f}° puts {joint.name} at '
-                        f'{math.degrees(angle):+.2f}° in pose {pose.name}, outside its range '
+                # Just past a bound, two decimals would print the bound itself.
+                d = _decimals(angle, hi if angle > hi else lo)
+                return (f'θ = {math.degrees(theta):.{d}f}° puts {joint.name} at '
+                        f'{math.degrees(angle):+.{d}f}° in pose {pose.name}, outside its range '
                         f'[{math.degrees(lo):+.2f}°, {math.degrees(hi):+.2f}°]')
     return ''
 

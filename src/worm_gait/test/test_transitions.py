@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from worm_gait.trajectory import Piecewise, Profile
 from worm_gait.transitions import (
     footprint,
     footprint_path,
+    limit_excess,
     shift_phase,
     Transition,
     unroll_phase,
@@ -65,7 +67,7 @@ def test_footprint_jacobian_matches_finite_differences() -> None:
 
 
 def test_shift_beyond_the_joint_limits_is_refused_with_the_pose() -> None:
-    theta = _theta(0.15)  # the path would need joint_3 near -98.5°
+    theta = _theta(0.15)  # without limits the path takes joint_3 to -114.4°
     reason = shift_phase(pose_a(theta), pose_b(theta), 1.0, L, ROBOT.limits())
     assert isinstance(reason, str)
     assert 'no footprint-keeping path within the joint limits' in reason
@@ -127,7 +129,8 @@ def test_anchored_plan_checks_the_servo_speed() -> None:
 
 def test_anchored_plan_refuses_a_step_its_shift_cannot_make() -> None:
     plan = plan_cycle(0.15, 1.0, ROBOT, transition=Transition.ANCHORED)
-    assert not plan.success and plan.reason.startswith('step length η = 0.15 m: no footprint')
+    assert not plan.success
+    assert plan.reason.startswith('step length η = 0.15 m: pose A → B: no footprint')
     wide = dataclasses.replace(ROBOT, joints=tuple(
         dataclasses.replace(j, lower=-math.pi, upper=math.pi) for j in ROBOT.joints))
     assert plan_cycle(0.15, 1.0, wide, transition=Transition.ANCHORED).success
@@ -138,3 +141,19 @@ def test_joint_transition_is_the_thesis_uniform_interpolation() -> None:
     middle = plan.trajectory.sample(1.5)[0]
     theta = plan.hump_angle
     np.testing.assert_allclose(middle, 0.5 * (pose_a(theta) + pose_b(theta)), atol=1e-12)
+
+
+@pytest.mark.parametrize('direction', [Direction.HEAD_FORWARD, Direction.TAIL_FORWARD])
+def test_anchored_refusal_names_the_joint_and_its_angle_in_degrees(direction: Direction) -> None:
+    plan = plan_cycle(0.15, 1.0, ROBOT, direction=direction, transition=Transition.ANCHORED)
+    found = re.search(r'its path takes (joint_\d) to ([+-][\d.]+)° \(range '
+                      r'\[([+-][\d.]+)°, ([+-][\d.]+)°\]\)', plan.reason)
+    assert found is not None, plan.reason
+    joint, angle, lo, hi = found.group(1), *(float(g) for g in found.groups()[1:])
+    assert joint == 'joint_3' and not lo <= angle <= hi
+    assert angle == pytest.approx(-114.36, abs=0.05)
+
+
+def test_limit_excess_is_empty_for_a_shift_within_the_limits() -> None:
+    theta = _theta(0.05)  # at 10 cm the limit-free path already dips to -91.5°
+    assert limit_excess(pose_a(theta), pose_b(theta), L, ROBOT.limits()) == []

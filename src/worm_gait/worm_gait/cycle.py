@@ -17,7 +17,7 @@ from worm_common.robot import default_robot, RobotParameters
 from worm_gait.gaits import cycle_poses, Direction, KeyPose, phase_names
 from worm_gait.ik import solve_step
 from worm_gait.trajectory import Phase, Profile, Segment, Trajectory
-from worm_gait.transitions import shift_phase, Transition, unroll_phase
+from worm_gait.transitions import limit_excess, shift_phase, Transition, unroll_phase
 
 
 __all__ = ['CyclePlan', 'SpeedCheck', 'check_speed', 'min_phase_time', 'plan_cycle']
@@ -114,10 +114,10 @@ def _anchored_phases(poses: tuple[KeyPose, ...], phase_time: float, robot: Robot
     angles = [np.array(p.angles) for p in poses]
     phases: list[Phase] = [Segment.between(angles[0], angles[1], phase_time, profile)]
     limits = robot.limits()
-    for a, b in zip(angles[1:-2], angles[2:-1], strict=True):
+    for k, (a, b) in enumerate(zip(angles[1:-2], angles[2:-1], strict=True), start=1):
         shift = shift_phase(a, b, phase_time, robot.pitch, limits, profile)
         if isinstance(shift, str):
-            return shift
+            return f'pose {poses[k].name} → {poses[k + 1].name}: {shift}' + _excess(a, b, robot)
         phases.append(shift)
     hump = [int(j) for j in np.flatnonzero(angles[-2])]
     pairs = [hump[0:2], hump[2:4]]
@@ -125,3 +125,12 @@ def _anchored_phases(poses: tuple[KeyPose, ...], phase_time: float, robot: Robot
         pairs = [pair[::-1] for pair in pairs[::-1]]
     phases.append(unroll_phase(angles[-2], phase_time, pairs, profile))
     return tuple(phases)
+
+
+def _excess(a: np.ndarray, b: np.ndarray, robot: RobotParameters) -> str:
+    """'; without the limits … takes joint_k to …°' for a refused shift, or ''."""
+    limits = robot.limits()
+    parts = [f'{robot.joints[k].name} to {math.degrees(angle):+.2f}° (range '
+             f'[{math.degrees(limits[k][0]):+.2f}°, {math.degrees(limits[k][1]):+.2f}°])'
+             for k, angle in limit_excess(a, b, robot.pitch, limits)]
+    return f'; without the limits its path takes {", ".join(parts)}' if parts else ''

@@ -33,8 +33,8 @@ from scipy.optimize import minimize
 from worm_gait.trajectory import Piecewise, Profile, Segment
 
 
-__all__ = ['PathResult', 'Transition', 'footprint', 'footprint_path', 'shift_phase',
-           'unroll_phase', 'UNROLL_WINDOW']
+__all__ = ['PathResult', 'Transition', 'footprint', 'footprint_path', 'limit_excess',
+           'shift_phase', 'unroll_phase', 'UNROLL_WINDOW']
 
 FloatArray = NDArray[np.float64]
 #: Share of the extension phase each joint pair of the hump takes to unroll.
@@ -111,9 +111,28 @@ def footprint_path(q0: Sequence[float], q1: Sequence[float], pitch: float,
     if float(np.max(np.abs(b - path[-1]))) > _MAX_STEP:
         return PathResult(s, np.array(path), False,
                           'no footprint-keeping path within the joint limits reaches '
-                          f'{b.round(4).tolist()}')
+                          f'{np.degrees(b).round(2).tolist()}°')
     path.append(b)
     return PathResult(s, np.array(path), True)
+
+
+def limit_excess(q0: Sequence[float], q1: Sequence[float], pitch: float,
+                 limits: Sequence[tuple[float, float]]) -> list[tuple[int, float]]:
+    """
+    Joints that the footprint path planned without limits takes outside ``limits``.
+
+    Each is (joint index, its farthest angle [rad]) on the path from ``q0`` to ``q1``; empty if
+    that path does not exist either.
+    """
+    path = footprint_path(q0, q1, pitch, [(-np.pi, np.pi)] * len(limits))
+    if not path.success:
+        return []
+    excess = []
+    for k, (lo, hi) in enumerate(limits):
+        low, high = float(path.q[:, k].min()), float(path.q[:, k].max())
+        if low < lo or high > hi:
+            excess.append((k, low if lo - low >= high - hi else high))
+    return excess
 
 
 def _timing(profile: Profile, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

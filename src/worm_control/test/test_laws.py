@@ -159,3 +159,20 @@ def test_laws_refuse_bad_gains_and_dt():
         SMC(1, 1.0, 1.0, boundary=-1.0)
     with pytest.raises(InputError, match='dt 0.0'):
         PD(1, 1.0, 1.0).step(x(1.0, 0.0, n=1), 0.0)
+
+
+def test_fpid_memory_keeps_only_the_share_l_over_t_to_the_lambda_of_the_integral() -> None:
+    # docs/control.md: for a constant error, 1 s of memory keeps (L/t)^λ of D^{-λ}e at time t.
+    from math import gamma
+    lam, dt, steps, window = 0.9, 1e-2, 1000, 1.0
+
+    def integral(memory: int) -> float:
+        law = FPID(1, kp=0, ki=1.0, kd=0, lam=lam, mu=0.2, memory=memory)
+        for _ in range(steps):
+            out = law.step(x(1.0, 0.0, n=1), dt)
+        return float(out.components['i'][0])
+
+    t = steps * dt
+    full, cut = integral(steps + 1), integral(round(window / dt))
+    assert full == pytest.approx(t ** lam / gamma(1 + lam), rel=1e-2)
+    assert cut / full == pytest.approx((window / t) ** lam, rel=1e-2)

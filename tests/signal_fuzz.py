@@ -39,6 +39,8 @@ class Target:
     argv: Callable[[Path, str], list[str]]
     needs_bus: bool = False
     bags: tuple[str, ...] = ()
+    #: Files its children write their output to (the demo's launch log): no traceback there.
+    logs: tuple[str, ...] = ()
 
 def _exe(name: str, *args: str) -> Callable[[Path, str], list[str]]:
     path = executable(name)
@@ -57,7 +59,7 @@ TARGETS: dict[str, Target] = {t.name: t for t in (
     Target('bag record', _exe('worm', 'bag', 'record', '-o', '{tmp}/bag', '/nothing'),
            bags=('bag',)),
     Target('demo', _exe('worm', 'demo', '--out', '{tmp}/demo', '--cycles', '1'),
-           bags=('demo/bag',)),
+           bags=('demo/bag',), logs=('demo/launch.log',)),
 )}
 
 @dataclass(frozen=True)
@@ -120,6 +122,9 @@ def _check(result: TrialResult, target: Target, proc: Proc, tmp: Path) -> None:
         result.problems.append(f'exit code {result.code} (expected 0 or -{sig})')
     if 'Traceback' in out:
         result.problems.append('a traceback on stderr')
+    for log in target.logs:
+        if (tmp / log).exists() and 'Traceback' in (tmp / log).read_text(errors='replace'):
+            result.problems.append(f'a traceback in {log}')
     for bag in target.bags:
         if (tmp / bag).exists() and (problem := _bag_problem(tmp / bag)):
             result.problems.append(problem)

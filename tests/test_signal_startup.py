@@ -13,7 +13,7 @@ from tests.support import ProcessGroup
 
 IMPORTING = '''
 import os, signal, sys
-sys.argv[0] = 'controller'          # as the console script names itself
+{as_started}
 import worm_common                   # first import of every worm executable
 os.kill(os.getpid(), signal.{sig})
 import worm_control.controller_node  # still importing when the signal lands
@@ -38,11 +38,20 @@ sys.exit(main(['topic', 'pub', '--once', '/nothing', 'std_msgs/msg/String', '{{d
 '''
 
 
+#: How the process was started, as worm_common.startup sees it.
+STARTED = {
+    'console script': "sys.argv[0] = 'controller'",
+    'python -m worm_common.cli': "sys.orig_argv = [sys.executable, '-m', 'worm_common.cli']",
+}
+
+
+@pytest.mark.parametrize('started', list(STARTED))
 @pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
 def test_a_signal_while_an_executable_imports_ends_it_by_that_signal_quietly(
-        ros_env: dict[str, str], sig: str) -> None:
-    done = subprocess.run([sys.executable, '-c', IMPORTING.format(sig=sig)], env=ros_env,
-                          capture_output=True, text=True, timeout=30)
+        ros_env: dict[str, str], sig: str, started: str) -> None:
+    code = IMPORTING.format(sig=sig, as_started=STARTED[started])
+    done = subprocess.run([sys.executable, '-c', code], env=ros_env, capture_output=True,
+                          text=True, timeout=30)
     assert done.returncode == -getattr(signal, sig), done.stderr
     assert done.stderr == '' and 'not reached' not in done.stdout
 

@@ -11,18 +11,22 @@ nothing to clean up yet. Importing this module from a library (a test, a script)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 import os
 import signal
 import sys
 import threading
 
 
-__all__ = ['EXECUTABLES', 'guard_startup', 'guard_if_executable', 'restore_keyboard_interrupt',
-           'startup_guarded']
+__all__ = ['EXECUTABLES', 'MODULES', 'guard_startup', 'guard_if_executable',
+           'restore_keyboard_interrupt', 'startup_guarded']
 
 #: The console scripts of the worm packages (their ``setup.py`` entry points).
 EXECUTABLES = frozenset({'worm', 'bus', 'virtual_bus', 'twin', 'planner', 'controller',
                          'record'})
+
+#: Our modules run as ``python -m`` (the launcher and its per-node runner).
+MODULES = frozenset({'worm_common.cli', 'worm_common.verbs.run'})
 
 _guarded = False
 
@@ -37,9 +41,11 @@ def guard_startup() -> None:
         _guarded = True
 
 
-def guard_if_executable(argv0: str) -> None:
-    """``guard_startup()`` if ``argv0`` names one of our executables."""
-    if os.path.basename(argv0) in EXECUTABLES:
+def guard_if_executable(argv0: str, orig_argv: Sequence[str] = ()) -> None:
+    """``guard_startup()`` if ``argv0`` names one of our executables, or ``-m`` one of ours."""
+    pairs = zip(orig_argv, orig_argv[1:], strict=False)
+    as_module = any(a == '-m' and b in MODULES for a, b in pairs)
+    if os.path.basename(argv0) in EXECUTABLES or as_module:
         guard_startup()
 
 
@@ -55,4 +61,4 @@ def restore_keyboard_interrupt() -> None:
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
-guard_if_executable((getattr(sys, 'argv', None) or [''])[0])
+guard_if_executable((getattr(sys, 'argv', None) or [''])[0], getattr(sys, 'orig_argv', ()))

@@ -196,6 +196,25 @@ def test_missing_servo_is_reported_while_the_others_keep_publishing(
     bus.wait_for(r'ERROR.*bus: servo 3 \(joint_3\) stopped answering')
 
 
+@pytest.mark.parametrize('fault', ['drop=0.33,seed=3', 'corrupt=0.25,seed=3'])
+def test_under_lost_or_corrupt_replies_joint_states_keep_60_percent_of_the_read_rate(
+        procs: ProcessGroup, tmp_path: Path, fault: str) -> None:
+    _, link = start_virtual_bus(procs, tmp_path, '--wire-timing', '--fault', fault)
+    start_bus(procs, link)
+    probe = procs.python('probe', PROBE)
+    first, line = collect(probe, 'joint_states', 1)
+    states, line = collect(probe, 'joint_states', 150, after=line)
+    span = states[-1]['t'] - first[0]['t']
+    rate = len(states) / span
+    complete = sum(r['name'] == NAMES for r in states) / span
+    diag, _ = collect(probe, '/diagnostics', 1, after=line)
+    bus = diag[0]['status']['bus']
+    print(f'\n{fault}: joint_states {rate:.1f}/s ({complete:.1f}/s complete), read_rate 50; '
+          f'bus: {bus["message"]}')
+    assert rate >= 0.6 * 50.0
+    assert 'positions first' in bus['message'] or int(bus['values']['telemetry_skipped']) == 0
+
+
 def test_low_supply_unloads_that_servo_with_an_error_and_it_recovers(
         procs: ProcessGroup, tmp_path: Path) -> None:
     emu, link, control = start_emulator(procs, tmp_path)

@@ -110,6 +110,47 @@ def test_unplugged_adapter_is_reported_and_replug_resumes_joint_states_within_on
     assert_alive(system)
 
 
+# --- 2b. lost and corrupt replies: positions keep their rate, telemetry gives way ------------
+
+def _with_fault(command: list[str], fault: str) -> list[str]:
+    """A virtual_bus command line with ``--fault`` (before a trailing ``--ros-args``)."""
+    at = command.index('--ros-args') if '--ros-args' in command else len(command)
+    return command[:at] + ['--fault', fault] + command[at:]
+
+
+@pytest.mark.parametrize('fault', ['drop=0.33,seed=3', 'corrupt=0.25,seed=3'])
+def test_under_lost_or_corrupt_replies_the_gait_runs_and_the_controller_stays_fresh(
+        procs: ProcessGroup, tmp_path: Path, probe_factory, fault: str) -> None:
+    plan = emulated_commands(tmp_path)
+    procs.start('virtual_bus', _with_fault(plan['virtual_bus'], fault)).wait_for(
+        re.escape(str(tmp_path / 'ttyV0')))
+    for name in ('bus', 'twin', 'planner', 'controller'):
+        procs.start(name, plan[name])
+    probe = probe_factory('joint_states', 'controller/state', 'gait/status', '/diagnostics')
+    probe.wait('controller/state', lambda r: not r['stale'], timeout=30)
+    probe.gait(step_length=0.02, phase_time=1.0, cycles=0)
+    running = probe.wait('gait/status', lambda r: r['state'] == RUNNING)
+    end = probe.wait('joint_states', lambda r: r['t'] > running['t'] + 3.0,
+                     after=running['line'])
+    states = [r for r in probe.records('joint_states', running['line'])
+              if running['t'] < r['t'] <= end['t']]
+    rate = len(states) / (end['t'] - running['t'])
+    complete = sum(r['name'] == NAMES for r in states) / (end['t'] - running['t'])
+    bus = probe.wait('/diagnostics', diag('bus', lambda r: r['t'] > running['t']))
+    print(f'\n{fault}: joint_states {rate:.1f}/s ({complete:.1f}/s complete) during the gait; '
+          f'bus: {bus["message"]}; reply timeout {bus["values"]["reply_timeout"]} s')
+    # The whole system loads this shared 2-core VM (load average 3-5): replies then come late,
+    # the reply timeout lengthens and the rate depends on the load (5-22/s measured at 33 %
+    # dropped). The 60 % floor is asserted on the bus node alone (tests/test_bus_node.py) and
+    # by bench/bus_faults.py; here the controller must stay fresh and the gait keep running.
+    assert rate > 2.0
+    stale = [r for r in probe.records('controller/state', running['line'])
+             if r['stale'] and r['t'] <= end['t']]
+    assert not stale, stale[0]
+    assert 'transactions failed' in bus['message']
+    probe.wait('gait/status', lambda r: r['state'] == RUNNING and r['t'] > end['t'])
+
+
 # --- 3. an obstacle ahead ---------------------------------------------------------------------
 
 BOX_FACE = 0.22     # m ahead of the head tip (odom x = 0 at the start)

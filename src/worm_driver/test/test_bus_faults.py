@@ -22,8 +22,10 @@ class ScriptedPort:
     as a real port does.
     """
 
-    def __init__(self, replies: list[list[bytes]], echo: bool = False) -> None:
+    def __init__(self, replies: list[list[bytes]], echo: bool = False,
+                 step: float = 0.0001) -> None:
         self.timeout: float | None = 0.05
+        self.step = step
         self.now = 0.0
         self.waited = 0
         self.echo = echo
@@ -47,7 +49,7 @@ class ScriptedPort:
         chunk = self._chunks[0]
         out, rest = chunk[:size], chunk[size:]
         self._chunks[0:1] = [rest] if rest else []
-        self.now += 0.0001
+        self.now += self.step
         return out
 
     def reset_input_buffer(self) -> None:
@@ -111,8 +113,8 @@ def test_reply_timer_follows_slow_replies_within_the_settings():
     timer = ReplyTimer()
     assert timer.timeout(settings) == 0.05
     for _ in range(30):
-        timer.record(0.017)  # an FTDI adapter with its 16 ms latency timer
-    assert 0.017 < timer.timeout(settings) < 0.02
+        timer.record(0.01)  # a slow USB adapter
+    assert timer.timeout(settings) == pytest.approx(0.02, rel=0.05)  # twice the reply time
     first = timer.timeout(settings)
     assert timer.timeout(settings, attempt=1) == pytest.approx(2 * first)  # a retry waits longer
     assert timer.timeout(settings, attempt=3) == 0.05
@@ -120,3 +122,19 @@ def test_reply_timer_follows_slow_replies_within_the_settings():
     assert timer.timeout(settings) == 0.05
     timer.record(0.001)
     assert timer.timeout(BusSettings(timeout=0.05)) == 0.05  # no min_timeout: no adapting
+
+
+def test_a_late_reply_lengthens_the_timeout_and_a_lost_one_does_not():
+    port = ScriptedPort([[_pos(1, 498)]] * 20 + [[], [_pos(1, 498)], [_pos(1, 498), _pos(2, 415)],
+                                                 [], [_pos(3, 548)]], step=0.002)
+    bus = Bus(port, BusSettings(timeout=0.05, retries=1, min_timeout=0.002), clock=port.clock)
+    for _ in range(20):
+        bus.read(1, Command.POS_READ)
+    short = bus.reply_timeout
+    assert bus.read(1, Command.POS_READ) == (498,)  # first attempt lost, the retry answered
+    assert bus.reply_timeout == short  # lost or late: not known yet
+    assert bus.read(2, Command.POS_READ) == (415,)  # servo 1's second reply comes first: late
+    longer = bus.reply_timeout
+    assert longer == pytest.approx(2 * short, rel=0.15)
+    assert bus.read(3, Command.POS_READ) == (548,)  # a lost reply with no late copy after it
+    assert bus.reply_timeout == pytest.approx(longer, rel=0.05)

@@ -30,9 +30,9 @@ def test_telemetry_is_skipped_while_positions_fill_the_cycle_then_forced_once_la
     t.cost = 0.005
     assert not t.fits(cycle_start=0.0, period=PERIOD, now=0.013, first=True)
     assert t.skipped == 1
-    assert not t.fits(0.48, PERIOD, now=0.495, first=True)  # still within a period late
-    assert t.fits(0.6, PERIOD, now=0.615, first=True)       # a whole period late: forced
-    assert not t.fits(0.6, PERIOD, now=0.62, first=False)   # but one servo per cycle
+    assert not t.fits(0.98, PERIOD, now=0.995, first=True)  # under two periods late
+    assert t.fits(1.1, PERIOD, now=1.115, first=True)       # two periods late: forced
+    assert not t.fits(1.1, PERIOD, now=1.12, first=False)   # but one servo per cycle
     assert t.skipped == 2  # the forced cycle is no skip
 
 

@@ -19,6 +19,7 @@ from collections.abc import Callable, Sequence
 import threading
 import time
 
+from worm_driver import port_io
 from worm_driver.bus_types import (
     attempt_failure,
     BusCounters,
@@ -36,7 +37,6 @@ from worm_driver.errors import (
     CorruptReplyError,
     FrameError,
     ImplausibleReplyError,
-    PortError,
     ProtocolError,
     ServoNotFoundError,
     UnexpectedReplyError,
@@ -55,14 +55,6 @@ from worm_driver.protocol import (
 from worm_driver.reader import FrameKind, FrameReader
 
 
-try:
-    from termios import error as _TermiosError  # noqa: N812
-except ImportError:  # not POSIX
-    _TermiosError = OSError
-
-#: What a failing port raises: pyserial's SerialException is an OSError, tcflush termios.error.
-_PORT_ERRORS = (OSError, _TermiosError)
-
 __all__ = ['Bus', 'BusCounters', 'BusSettings', 'Collected', 'EchoMode', 'Transport']
 
 
@@ -80,6 +72,9 @@ class Bus:
         self._sent: deque[bytes] = deque(maxlen=16)
         self._timeout_set: float | None = None
         self._timer = ReplyTimer()
+        #: (ID, command) of the last read if it needed a retry: a reply to it that comes later
+        #: proves the timeout too short (ReplyTimer.late).
+        self._timed_out: set[tuple[int, Command]] = set()
         #: The errors of the failed attempts of the last :meth:`transact` (empty if its first
         #: attempt succeeded), so a caller can tell timeouts from bad replies per servo.
         self.last_failures: tuple[BusError, ...] = ()
@@ -146,10 +141,15 @@ class Bus:
                 waits.append(self._timer.timeout(self.settings, lost) if timeout is None
                              else timeout)
                 try:
-                    return self._attempt(request, servo_id, command, waits[-1])
+                    frame = self._attempt(request, servo_id, command, waits[-1])
                 except (BusTimeoutError, CorruptReplyError, UnexpectedReplyError) as err:
                     errors.append(err)
                     self.last_failures = tuple(errors)
+                    continue
+                # a reply to this request that still comes is late, not a stranger
+                self._timed_out = {(servo_id, command)} if errors else set()
+                return frame
+            self._timed_out = {(servo_id, command)}
         if all(type(e) is ServoNotFoundError for e in errors):
             self.counters.not_found += 1
             note = ECHO_NOTE if ECHO_NOTE in str(errors[-1]) else ''
@@ -213,6 +213,9 @@ class Bus:
                 self.counters.replies += 1
                 self._timer.record(self._clock() - sent)
                 return frame
+            if (frame.servo_id, frame.command) in self._timed_out:
+                self._timer.late()  # a late reply to a request that timed out: not lost
+                self._timed_out.clear()
             seen.unexpected += 1
             self.counters.unexpected += 1
         self.counters.timeouts += 1
@@ -290,28 +293,14 @@ class Bus:
 
     def _flush(self) -> None:
         self._reader.reset()
-        reset = getattr(self.transport, 'reset_input_buffer', None)
-        try:
-            if reset is not None:
-                reset()
-        except _PORT_ERRORS as err:
-            self.counters.port_errors += 1
-            raise PortError(f'flushing the port input failed: {err}') from err
+        port_io.flush(self.transport, self.counters)
 
     def _send(self, request: bytes) -> None:
         self._sent.append(request)
-        try:
-            self.transport.write(request)
-        except _PORT_ERRORS as err:
-            self.counters.port_errors += 1
-            raise PortError(f'writing {request.hex(" ")} failed: {err}') from err
+        port_io.send(self.transport, self.counters, request)
 
     def _read(self, size: int, timeout: float) -> bytes:
-        try:
-            if self._timeout_set is None or abs(self._timeout_set - timeout) > 0.002:
-                self.transport.timeout = timeout
-                self._timeout_set = timeout
-            return bytes(self.transport.read(size))
-        except _PORT_ERRORS as err:
-            self.counters.port_errors += 1
-            raise PortError(f'reading the port failed: {err}') from err
+        if self._timeout_set is None or abs(self._timeout_set - timeout) > 0.002:
+            port_io.set_timeout(self.transport, self.counters, timeout)
+            self._timeout_set = timeout
+        return port_io.read(self.transport, self.counters, size)

@@ -54,10 +54,9 @@ class BusSettings:
     #: Extra attempts after a failed one.
     retries: int = 2
     echo: EchoMode = EchoMode.AUTO
-    #: Shortest attempt once replies have been timed: a first attempt lasts the measured reply
-    #: time plus four deviations (as TCP's retransmission timeout), within [min_timeout,
-    #: timeout], and each retry twice as long as the one before. None (or ``>= timeout``): every
-    #: attempt lasts ``timeout``.
+    #: Shortest attempt once replies have been timed: a first attempt lasts twice the smoothed
+    #: reply time, within [min_timeout, timeout], and each retry twice as long as the one
+    #: before. None (or ``>= timeout``): every attempt lasts ``timeout``.
     min_timeout: float | None = None
 
     def __post_init__(self) -> None:
@@ -115,17 +114,29 @@ class ReplyTimer:
     """
     How long replies take, smoothed as TCP does (RFC 6298): the attempt timeout it allows.
 
-    ``srtt`` and ``rttvar`` follow each measured reply time; the timeout of a first attempt is
-    ``srtt + 4 * rttvar`` within ``[settings.min_timeout, settings.timeout]``, doubled for each
-    retry, and the full ``settings.timeout`` until a reply has been timed.
+    ``srtt`` (and ``rttvar``, reported) follow each measured reply time; the timeout of a first
+    attempt is ``2 * srtt`` within ``[settings.min_timeout, settings.timeout]``, doubled for each
+    retry, and the full ``settings.timeout`` until a reply has been timed. Not TCP's
+    ``srtt + 4 * rttvar``: on a loaded host the deviation made every lost reply cost 15-25 ms.
+    A lost reply and a late one look the same when the timeout expires; a late one shows itself
+    afterwards, as a second reply to a request already answered (as TCP's Eifel detection).
+    :meth:`late` then doubles ``stretch`` (at most 8), which multiplies the timeout, and each
+    reply timed decays it by 1 % towards 1: lost replies cost the short timeout, late ones
+    lengthen it while the host is slow.
     """
 
     def __init__(self) -> None:
         self.srtt: float | None = None
         self.rttvar = 0.0
+        self.stretch = 1.0
+
+    def late(self) -> None:
+        """A reply came after its attempt had timed out: the timeout was too short."""
+        self.stretch = min(2.0 * self.stretch, 8.0)
 
     def record(self, rtt: float) -> None:
         """One reply took ``rtt`` seconds from the request's write to its last byte."""
+        self.stretch = max(1.0, 0.99 * self.stretch)
         if self.srtt is None:
             self.srtt, self.rttvar = rtt, rtt / 2
         else:
@@ -137,9 +148,12 @@ class ReplyTimer:
         floor = settings.min_timeout
         if self.srtt is None or floor is None or floor >= settings.timeout:
             return settings.timeout
-        first = max(self.srtt + 4 * self.rttvar, floor)
-        return min(first * 2 ** attempt, settings.timeout)
+        first = max(2 * self.srtt * self.stretch, floor)
+        return min(first * RETRY_GROWTH ** attempt, settings.timeout)
 
+
+#: Each retry's timeout over the one before (a slow reply gets a longer second chance).
+RETRY_GROWTH = 2.0
 
 #: Added to a "no reply" error in echo off when only our own request came back.
 ECHO_NOTE = ' (only our request came back: the adapter echoes; set echo on or auto)'

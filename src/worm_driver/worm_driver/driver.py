@@ -176,7 +176,8 @@ class BusDriver(ReadCycle):
                         self.reconnects, ratio, self.last_error, tuple(counters.items()),
                         telemetry_skipped=skipped,
                         telemetry_age=None if sweep is None else now - sweep,
-                        read_cycles=self._window.cycles)
+                        read_cycles=self._window.cycles,
+                        reply_timeout=self._bus.reply_timeout if self._bus is not None else None)
         return [bus_health(bus)] + [servo_health(s, self.limits, now) for s in self.statuses()]
 
     def _counts(self, now: float) -> Counts:

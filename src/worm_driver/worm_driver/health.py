@@ -96,6 +96,8 @@ class BusStatus:
     telemetry_age: float | None = None
     #: Read cycles over the same window (telemetry is behind when over 20 % were skipped).
     read_cycles: int = 0
+    #: The attempt timeout the measured reply times give now [s] (None while disconnected).
+    reply_timeout: float | None = None
 
 
 def _fmt(value: object) -> str:
@@ -153,6 +155,7 @@ def bus_health(status: BusStatus) -> Health:
               ('telemetry_skipped', str(status.telemetry_skipped)),
               ('telemetry_age', _fmt(status.telemetry_age)),
               ('read_cycles', str(status.read_cycles)),
+              ('reply_timeout', _fmt(status.reply_timeout)),
               ('last_error', status.last_error)) + tuple(
                   (k, str(v)) for k, v in status.counters)
     if not status.connected:

@@ -5,9 +5,10 @@ A telemetry sweep reads TEMP_READ, VIN_READ and LOAD_OR_UNLOAD_READ of each serv
 servo at a time, every ``1 / telemetry_rate`` s. :class:`TelemetrySchedule` says whether the next
 servo fits in what is left of the read cycle (its measured cost against a share of the period);
 a cycle in which telemetry was due and none fitted counts as *skipped*. So under lost or corrupt
-replies telemetry degrades first, but never stops: once a sweep is a whole telemetry period
-late, one servo is read per cycle whatever it costs (the temperature and voltage checks run at
-about half the rate at worst). No I/O, no clock: times come in as arguments.
+replies telemetry degrades first, but never stops: once a sweep is :data:`LATE_PERIODS`
+telemetry periods late, one servo is read per cycle whatever it costs (the temperature and
+voltage checks then run at about a third of the rate at worst). No I/O, no clock: times come in
+as arguments.
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 
-__all__ = ['CYCLE_SHARE', 'TelemetrySchedule']
+__all__ = ['CYCLE_SHARE', 'LATE_PERIODS', 'TelemetrySchedule']
 
 #: Telemetry may run until this fraction of the read period has passed since the cycle began.
 CYCLE_SHARE = 0.7
+#: Telemetry periods a sweep may be late before one servo per cycle is read whatever it costs.
+LATE_PERIODS = 2.0
 
 
 class TelemetrySchedule:
@@ -61,8 +64,8 @@ class TelemetrySchedule:
             return False
         if now + self.cost <= cycle_start + CYCLE_SHARE * period:
             return True
-        if first and now - self._due > 1.0 / self.rate:
-            return True  # a whole period late: one servo per cycle, whatever it costs
+        if first and now - self._due > LATE_PERIODS / self.rate:
+            return True  # too late: one servo per cycle, whatever it costs
         if first:
             self.skipped += 1
         return False

@@ -64,7 +64,7 @@ if BACKEND == 'rclpy':
         ParameterType,
         SetParametersResult,
     )
-    from rclpy import init, ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
+    from rclpy import ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
     from rclpy.clock import Clock, ClockType
     from rclpy.duration import Duration
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -79,6 +79,18 @@ if BACKEND == 'rclpy':
         ReliabilityPolicy,
     )
     from rclpy.time import Time
+
+    def init(**kwargs: object) -> None:
+        """``rclpy.init``, with SIGINT's KeyboardInterrupt back first (worm_common.startup).
+
+        rclpy's handler chains to the handler it finds; the start-up guard's SIG_DFL would
+        leave SIGINT without its KeyboardInterrupt.
+        """
+        import rclpy
+
+        from worm_common.startup import restore_keyboard_interrupt
+        restore_keyboard_interrupt()
+        rclpy.init(**kwargs)  # type: ignore[arg-type]
 else:
     from worm_common.dds import (
         init,

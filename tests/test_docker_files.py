@@ -1,68 +1,503 @@
 """
-The container and CI files hold together.
+The container and CI files hold together with the tree they build.
 
-docker/Dockerfile passes hadolint, docker/compose.yaml starts launch files that exist with
-arguments they declare, the GitHub workflow builds and tests with colcon and with ./dev, and the
-RViz view shows the topics the nodes publish.
+- docker/Dockerfile passes hadolint; every variable it uses is a build argument or environment
+  variable in scope where it is used; its base images resolve from the argument defaults; it
+  copies what exists and what the context filter lets in, every package manifest before
+  rosdep, and pins the pip packages as the setup files do.
+- docker/compose.yaml and the compose commands of the READMEs start launch files that exist,
+  with arguments they declare, whose nodes are console scripts the packages declare; a serial
+  port handed to a node is a device of its container.
+- The GitHub workflow runs the README's commands: the quick start's test command, the ROS 2
+  build and `colcon test`; its scripts use only variables it defines, its step references name
+  steps of their job, and it targets the README's Python and the image's ROS distribution.
+- The RViz view shows the topics the nodes publish.
 
-No Docker engine is needed: these are static checks (the image itself is built by the workflow
-or by a user).
+No Docker engine is needed: these are static checks (the image itself is built by users).
 """
 
 from __future__ import annotations
 
+import ast
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 import re
+import shlex
 import shutil
 import subprocess
 import sys
 from typing import Any
 
+from packaging.requirements import InvalidRequirement, Requirement
 from packaging.specifiers import SpecifierSet
+from packaging.version import Version
 import pytest
 import yaml
 
 from worm_common.errors import WormError
 from worm_common.launch import find_package_prefix, find_package_share, load_launch_file
+from worm_common.launch.actions import LaunchPlan, ParamValueArg
 from worm_common.launch.substitutions import SubstitutionContext
 
 
 ROOT = Path(__file__).resolve().parent.parent
+SRC = ROOT / 'src'
 DOCKER = ROOT / 'docker'
-LAUNCH = ROOT / 'src' / 'worm_bringup' / 'launch'
-SCENARIOS = {'sim': 'sim.launch.yaml', 'hardware': 'hardware.launch.yaml',
-             'twin': 'twin.launch.yaml'}
-SERIAL_IN_CONTAINER = '/dev/ttyUSB0'
+LAUNCH = SRC / 'worm_bringup' / 'launch'
+WORKFLOWS = ROOT / '.github' / 'workflows'
+COMPOSE_FILE = 'docker/compose.yaml'
+#: Variables a base image sets (the official ros images: ENV ROS_DISTRO, LANG, LC_ALL) and every
+#: image or runner has.
+IMAGE_ENV = {'ros': {'ROS_DISTRO', 'LANG', 'LC_ALL'}}
+ALWAYS_SET = {'HOME', 'PATH', 'PWD', 'USER', 'SHELL'}
+#: Docker's predefined build arguments (usable without ARG).
+PREDEFINED_ARGS = {'HTTP_PROXY', 'HTTPS_PROXY', 'FTP_PROXY', 'NO_PROXY', 'ALL_PROXY',
+                   'http_proxy', 'https_proxy', 'ftp_proxy', 'no_proxy', 'all_proxy'}
+#: Instructions in which Docker itself substitutes variables (RUN leaves them to the shell).
+SUBSTITUTED = {'ADD', 'COPY', 'ENV', 'EXPOSE', 'FROM', 'LABEL', 'STOPSIGNAL', 'USER', 'VOLUME',
+               'WORKDIR', 'ONBUILD', 'ARG'}
+_VAR = re.compile(r'\$(?:\{([A-Za-z_]\w*)(?:[:?+-][^}]*)?\}|([A-Za-z_]\w*))')
+_ASSIGNED = re.compile(r'(?:^|[\s;&|(])(?:export\s+)?([A-Za-z_]\w*)=')
+_IMAGE_REF = re.compile(r'[a-z0-9]+(?:[._/-][a-z0-9]+)*(?::\w[\w.-]{0,127})?'
+                        r'(?:@sha256:[0-9a-f]{64})?')
 
 
-def _load(path: Path, arguments: dict[str, str]) -> Any:
+# --- Dockerfile -------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Instruction:
+    """One Dockerfile instruction, continuation lines joined and comment lines dropped."""
+
+    keyword: str
+    args: str
+    line: int
+
+
+@dataclass
+class Stage:
+    """A build stage: its FROM (as written), its name and its instructions."""
+
+    base: str
+    name: str | None
+    instructions: list[Instruction] = field(default_factory=list)
+
+
+def parse_dockerfile(text: str) -> tuple[list[Instruction], list[Stage]]:
+    """The global instructions (before the first FROM) and the stages of ``text``."""
+    instructions: list[Instruction] = []
+    pending, start = '', 0
+    for number, raw in enumerate(text.splitlines(), start=1):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith('#'):
+            continue   # comments and blank lines, also inside a continued instruction
+        if not pending:
+            start = number
+        if stripped.endswith('\\'):
+            pending += stripped[:-1] + ' '
+            continue
+        keyword, _, args = (pending + stripped).partition(' ')
+        instructions.append(Instruction(keyword.upper(), args.strip(), start))
+        pending = ''
+    assert not pending, 'the Dockerfile ends inside a continued instruction'
+    preamble: list[Instruction] = []
+    stages: list[Stage] = []
+    for ins in instructions:
+        if ins.keyword == 'FROM':
+            words = [w for w in ins.args.split() if not w.startswith('--')]
+            name = words[2] if len(words) == 3 and words[1].upper() == 'AS' else None
+            stages.append(Stage(words[0], name))
+        elif stages:
+            stages[-1].instructions.append(ins)
+        else:
+            preamble.append(ins)
+    return preamble, stages
+
+
+def _dockerfile() -> tuple[list[Instruction], list[Stage]]:
+    return parse_dockerfile((DOCKER / 'Dockerfile').read_text(encoding='utf-8'))
+
+
+def _arg_defaults(instructions: list[Instruction]) -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
+    for ins in instructions:
+        if ins.keyword == 'ARG':
+            name, eq, default = ins.args.partition('=')
+            out[name.strip()] = default.strip().strip('"') if eq else None
+    return out
+
+
+def _env_names(args: str) -> set[str]:
+    if '=' not in args.split()[0]:
+        return {args.split()[0]}      # legacy form ENV NAME value
+    return set(re.findall(r'(?:^|\s)([A-Za-z_]\w*)=', args))
+
+
+def _unquoted_shell(script: str) -> str:
+    """``script`` without its single-quoted parts (the shell does not expand them)."""
+    return re.sub(r"'[^']*'", "''", script)
+
+
+def _used(text: str) -> set[str]:
+    return {a or b for a, b in _VAR.findall(text)}
+
+
+def _substitute(text: str, values: dict[str, str | None]) -> str:
+    def one(m: re.Match[str]) -> str:
+        value = values.get(m.group(1) or m.group(2))
+        assert value is not None, f'{m.group(0)} has no default'
+        return value
+    return _VAR.sub(one, text)
+
+
+def _resolved_bases(preamble: list[Instruction], stages: list[Stage]) -> list[str]:
+    """Each stage's base image with the global ARG defaults, or ``stage:<name>``."""
+    defaults = _arg_defaults(preamble)
+    names: set[str] = set()
+    out = []
+    for stage in stages:
+        base = _substitute(stage.base, defaults)
+        out.append(f'stage:{base}' if base in names else base)
+        if stage.name:
+            names.add(stage.name)
+    return out
+
+
+def _stage_unknowns(stage: Stage, global_args: set[str],
+                    inherited: set[str]) -> Iterator[tuple[int, str, str]]:
+    """(line, instruction, variable) of each use of a variable not in scope there."""
+    known = set(inherited) | ALWAYS_SET | PREDEFINED_ARGS
+    for ins in stage.instructions:
+        if ins.keyword in SUBSTITUTED:
+            used = _used(ins.args.partition('=')[2] if ins.keyword == 'ARG' else ins.args)
+        elif ins.keyword == 'RUN':
+            script = _unquoted_shell(ins.args)
+            known |= set(_ASSIGNED.findall(script))
+            used = _used(script)
+        else:
+            used = set()
+        for name in sorted(used - known):
+            hint = ' (a global ARG: declare it again in the stage)' if name in global_args else ''
+            yield ins.line, ins.keyword, name + hint
+        if ins.keyword == 'ARG':
+            known.add(ins.args.partition('=')[0].strip())
+        elif ins.keyword == 'ENV':
+            known |= _env_names(ins.args)
+
+
+def dockerfile_unknown_variables(text: str) -> list[str]:
+    """Every variable ``text`` uses where no ARG, ENV or base image sets it."""
+    preamble, stages = parse_dockerfile(text)
+    defaults = _arg_defaults(preamble)
+    global_args = set(defaults)
+    problems = [f'FROM {s.base}: ${name} ' + ('has no default' if name in defaults
+                                              else 'is not a global ARG')
+                for s in stages for name in sorted(_used(s.base))
+                if defaults.get(name) is None]
+    if problems:
+        return problems   # the bases do not resolve
+    env_of: dict[str, set[str]] = {}
+    for stage, base in zip(stages, _resolved_bases(preamble, stages), strict=True):
+        if base.startswith('stage:'):
+            inherited = env_of[base[len('stage:'):]]
+        else:
+            inherited = IMAGE_ENV.get(base.split(':')[0].split('/')[-1], set())
+        problems += [f'line {line} {keyword}: ${name}' for line, keyword, name in
+                     _stage_unknowns(stage, global_args, inherited)]
+        env = set(inherited)
+        for ins in stage.instructions:
+            if ins.keyword == 'ENV':
+                env |= _env_names(ins.args)
+        if stage.name:
+            env_of[stage.name] = env
+    return problems
+
+
+# --- setup files, READMEs and commands ----------------------------------------------------------
+
+def _setup_kwargs(setup: Path) -> dict[str, Any]:
+    """The literal keyword arguments of the setup() call in ``setup``."""
+    for node in ast.walk(ast.parse(setup.read_text(encoding='utf-8'))):
+        if isinstance(node, ast.Call) and getattr(node.func, 'id', None) == 'setup':
+            out = {}
+            for kw in node.keywords:
+                try:
+                    out[kw.arg] = ast.literal_eval(kw.value)
+                except ValueError:
+                    pass   # computed (package_name, glob calls)
+            return out
+    raise AssertionError(f'{setup} has no setup() call')
+
+
+def console_scripts() -> dict[str, dict[str, str]]:
+    """Per package folder: console script name → 'module:function'."""
+    out = {}
+    for setup in sorted(SRC.glob('*/setup.py')):
+        lines = _setup_kwargs(setup).get('entry_points', {}).get('console_scripts', [])
+        out[setup.parent.name] = {n.strip(): t.strip() for n, _, t in
+                                  (line.partition('=') for line in lines)}
+    return out
+
+
+def defines(package: str, target: str) -> bool:
+    """Whether the module of entry point ``target`` in src/``package`` defines its function."""
+    module, _, name = target.partition(':')
+    base = SRC / package / Path(*module.split('.'))
+    path = base.with_suffix('.py') if base.with_suffix('.py').is_file() else base / '__init__.py'
+    if not path.is_file():
+        return False
+    for node in ast.parse(path.read_text(encoding='utf-8')).body:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and node.name == name:
+            return True
+        if isinstance(node, ast.ImportFrom) and any((a.asname or a.name) == name
+                                                    for a in node.names):
+            return True
+    return False
+
+
+def _requirements() -> dict[str, SpecifierSet]:
+    out: dict[str, SpecifierSet] = {}
+    for setup in SRC.glob('*/setup.py'):
+        for line in _setup_kwargs(setup).get('install_requires', []):
+            req = Requirement(line)
+            if req.specifier:   # several packages may ask: pip takes all their ranges
+                out[req.name] = out.get(req.name, SpecifierSet()) & req.specifier
+    return out
+
+
+def _manifest_keys() -> set[str]:
+    return {k for p in SRC.glob('*/package.xml')
+            for k in re.findall(r'<(?:\w+_)?depend>([^<]+)</', p.read_text(encoding='utf-8'))}
+
+
+def code_blocks(markdown: str, heading: str | None = None) -> list[str]:
+    """The ```bash blocks of ``markdown``; with ``heading``, those of that section only."""
+    blocks: list[str] = []
+    lang: str | None = None        # the language of the open fence, None outside fences
+    body: list[str] = []
+    inside = heading is None
+    for line in markdown.splitlines():
+        if lang is None and line.startswith('```'):
+            lang, body = line[3:].strip(), []
+        elif lang is not None and line.startswith('```'):
+            if inside and lang in ('bash', 'sh'):
+                blocks.append(''.join(body))
+            lang = None
+        elif lang is not None:
+            body.append(line + '\n')
+        elif heading is not None and re.match(r'#{1,6} ', line):
+            inside = line.lstrip('#').strip().startswith(heading)
+    return blocks
+
+
+_SEPARATORS = {';', '&&', '||', '|', '&', 'then', 'do', 'else', '(', ')'}
+
+
+def _words(code: str) -> list[str]:
+    lex = shlex.shlex(code, posix=True, punctuation_chars=True)
+    lex.whitespace_split = True
+    lex.commenters = '#'
+    return list(lex)
+
+
+def _strip_env(argv: list[str]) -> list[str]:
+    while argv and re.fullmatch(r'[A-Za-z_]\w*=\S*', argv[0]):
+        argv = argv[1:]
+    return argv
+
+
+def commands(script: str) -> list[tuple[list[str], str]]:
+    """(argv, trailing comment) of each command line of a shell ``script``; env prefixes cut."""
+    out = []
+    for line in script.replace('\\\n', ' ').splitlines():
+        argv = _strip_env(_words(line))
+        if argv:
+            comment = line.rpartition(' # ')[2] if ' # ' in line else ''
+            out.append((argv, comment.strip()))
+    return out
+
+
+def split_commands(script: str) -> list[list[str]]:
+    """The simple commands of a shell ``script`` (split at ;, &&, ||, |, then, do …)."""
+    out: list[list[str]] = []
+    for argv, _ in commands(script):
+        words: list[str] = []
+        for word in argv + [';']:
+            if word in _SEPARATORS:
+                if _strip_env(words):
+                    out.append(_strip_env(words))
+                words = []
+            else:
+                words.append(word)
+    return out
+
+
+def _readme() -> str:
+    return (ROOT / 'README.md').read_text(encoding='utf-8')
+
+
+# --- compose ------------------------------------------------------------------------------------
+
+def _services() -> dict[str, Any]:
+    return yaml.safe_load((DOCKER / 'compose.yaml').read_text(encoding='utf-8'))['services']
+
+
+def _readme_compose_runs() -> list[tuple[str, list[str]]]:
+    """(README, argv) of every `docker compose` command in the READMEs."""
+    out = []
+    for readme in (ROOT / 'README.md', DOCKER / 'README.md'):
+        for block in code_blocks(readme.read_text(encoding='utf-8')):
+            out += [(readme.relative_to(ROOT).as_posix(), argv) for argv, _ in commands(block)
+                    if argv[:2] == ['docker', 'compose']]
+    return out
+
+
+def _parse_compose_run(argv: list[str]) -> tuple[str, set[str], str, list[str]]:
+    """(file, profiles, subcommand, rest) of a `docker compose` command line."""
+    words, file, profiles = argv[2:], '', set()
+    while words and words[0].startswith('-'):
+        option, value, words = words[0], words[1], words[2:]
+        if option == '-f':
+            file = value
+        elif option == '--profile':
+            profiles.add(value)
+    return file, profiles, words[0], words[1:]
+
+
+def _ros_commands() -> list[tuple[str, str, list[str]]]:
+    """(where, service, argv) of every ros2 command a service or a README runs in a container."""
+    out = [(f'compose {name}', name, service['command'])
+           for name, service in _services().items()]
+    for where, argv in _readme_compose_runs():
+        _, _, sub, rest = _parse_compose_run(argv)
+        if sub == 'run':
+            rest = [w for w in rest if w != '--rm']
+            if len(rest) > 1:
+                out.append((where, rest[0], rest[1:]))
+    return [c for c in out if c[2][0] == 'ros2']
+
+
+def _plan(argv: list[str]) -> LaunchPlan:
     context = SubstitutionContext(find_share=find_package_share, find_prefix=find_package_prefix)
-    return load_launch_file(path, arguments, context=context)
+    package, file = argv[2], argv[3]
+    arguments = dict(a.split(':=', 1) for a in argv[4:])
+    return load_launch_file(SRC / package / 'launch' / file, arguments, context=context)
 
 
-def _yaml(path: Path) -> Any:
-    return yaml.safe_load(path.read_text(encoding='utf-8'))
+ROS_COMMANDS = _ros_commands()
+_IDS = [f'{where}: {" ".join(argv[1:4])}' for where, _, argv in ROS_COMMANDS]
 
 
-def _dockerfile() -> str:
-    # Continuation lines joined, so that each instruction is one line.
-    return (DOCKER / 'Dockerfile').read_text(encoding='utf-8').replace('\\\n', ' ')
+def test_readme_compose_commands_name_the_file_its_profiles_and_services() -> None:
+    services = _services()
+    runs = _readme_compose_runs()
+    assert runs
+    for where, argv in runs:
+        file, profiles, sub, rest = _parse_compose_run(argv)
+        assert file == COMPOSE_FILE and (ROOT / file).is_file(), (where, argv)
+        for profile in profiles:
+            assert any(profile in s.get('profiles', []) for s in services.values()), (where,
+                                                                                       profile)
+        if sub == 'run':
+            assert [w for w in rest if w != '--rm'][0] in services, (where, argv)
+        else:
+            assert sub == 'up' and profiles, (where, argv)
 
+
+def test_compose_shell_services_run_what_the_readme_says() -> None:
+    # README.md: `docker compose -f docker/compose.yaml run --rm test   # colcon test`
+    services, checked = _services(), 0
+    for block in code_blocks(_readme()):
+        for argv, comment in commands(block):
+            if argv[:2] != ['docker', 'compose'] or not comment:
+                continue
+            _, _, sub, rest = _parse_compose_run(argv)
+            command = services[[w for w in rest if w != '--rm'][0]]['command'] if (
+                sub == 'run') else []
+            if command[:2] == ['bash', '-c']:
+                said = shlex.split(comment)
+                assert any(_prefix(said, a) for a in split_commands(command[2])), (comment,
+                                                                                   command)
+                checked += 1
+    assert checked, 'the README says of no shell service what it runs'
+
+
+@pytest.mark.parametrize(('where', 'service', 'argv'), ROS_COMMANDS, ids=_IDS)
+def test_container_launches_name_files_that_exist_with_arguments_they_declare(
+        where: str, service: str, argv: list[str]) -> None:
+    if argv[1] == 'run':
+        assert argv[3] in console_scripts()[argv[2]], (where, argv)
+        return
+    assert (SRC / argv[2] / 'launch' / argv[3]).is_file(), (where, argv)
+    plan = _plan(argv)
+    declared = {a.name for a in plan.arguments}
+    given = {a.split(':=', 1)[0] for a in argv[4:]}
+    assert given <= declared, (where, sorted(given - declared))
+    assert not plan.undeclared, (where, plan.undeclared)
+    assert plan.nodes, where
+
+
+@pytest.mark.parametrize(('where', 'service', 'argv'), ROS_COMMANDS, ids=_IDS)
+def test_container_launches_start_console_scripts_that_the_packages_declare(
+        where: str, service: str, argv: list[str]) -> None:
+    scripts = console_scripts()
+    nodes = [(argv[2], argv[3])] if argv[1] == 'run' else [
+        (n.package, n.executable) for n in _plan(argv).nodes]
+    for package, executable in nodes:
+        assert package in scripts, (where, package)
+        assert executable in scripts[package], (where, package, executable)
+        assert defines(package, scripts[package][executable]), (where, package, executable)
+
+
+def _device_targets(service: dict[str, Any]) -> set[str]:
+    return {d.split(':')[-1] for d in service.get('devices', [])}
+
+
+def test_a_serial_port_given_to_a_node_is_a_device_of_its_container() -> None:
+    services, checked = _services(), 0
+    for where, service, argv in ROS_COMMANDS:
+        if argv[1] != 'launch':
+            continue
+        for node in _plan(argv).nodes:
+            for param in node.parameters:
+                if isinstance(param, ParamValueArg) and param.name == 'port':
+                    assert param.value in _device_targets(services[service]), (where, node)
+                    checked += 1
+    assert checked, 'no containerised node takes a serial port'
+
+
+def test_containers_run_headless() -> None:
+    for where, _, argv in ROS_COMMANDS:
+        if argv[1] == 'launch':
+            for node in _plan(argv).nodes:
+                for param in node.parameters:
+                    if isinstance(param, ParamValueArg) and param.name == 'gui':
+                        assert str(param.value).lower() in ('false', '0'), (where, node.name)
+
+
+def test_compose_builds_the_dockerfile_from_a_context_that_holds_what_it_copies() -> None:
+    _, stages = _dockerfile()
+    sources = [w for s in stages for ins in s.instructions if ins.keyword == 'COPY'
+               and '--from=' not in ins.args for w in ins.args.split()[:-1]
+               if not w.startswith('--')]
+    assert sources
+    rules = [r for r in (DOCKER / 'Dockerfile.dockerignore').read_text().splitlines()
+             if r and not r.startswith('#')]
+    assert rules[0] == '**', 'the filter is expected to start by excluding everything'
+    allowed = {r[1:].rstrip('/') for r in rules if r.startswith('!')}
+    for name, service in _services().items():
+        context = (DOCKER / service['build']['context']).resolve()
+        assert (context / service['build']['dockerfile']).resolve() == DOCKER / 'Dockerfile'
+        for source in sources:
+            assert list(context.glob(source)), (name, source)
+            assert any(source == a or source.startswith(a + '/') for a in allowed), source
+
+
+# --- Dockerfile ---------------------------------------------------------------------------------
 
 def _hadolint() -> str | None:
     local = Path(sys.executable).parent / 'hadolint'
     return str(local) if local.is_file() else shutil.which('hadolint')
-
-
-def _compose_services() -> dict[str, Any]:
-    return _yaml(DOCKER / 'compose.yaml')['services']
-
-
-def _launch_of(service: dict[str, Any]) -> tuple[str, dict[str, str]]:
-    command = service['command']
-    assert command[:3] == ['ros2', 'launch', 'worm_bringup'], command
-    arguments = dict(a.split(':=', 1) for a in command[4:])
-    return command[3], arguments
 
 
 def test_hadolint_finds_no_issue_in_the_dockerfile() -> None:
@@ -77,155 +512,253 @@ def test_hadolint_finds_no_issue_in_the_dockerfile() -> None:
     assert done.returncode == 0, done.stdout + done.stderr
 
 
-def test_dockerfile_builds_pybullet_in_its_own_stage_and_installs_the_wheel() -> None:
-    text = _dockerfile()
-    stages = re.findall(r'^FROM\s+(\S+)(?:\s+AS\s+(\S+))?', text, flags=re.MULTILINE)
-    assert stages == [('ros:${ROS_DISTRO}-ros-base', 'pybullet'),
-                      ('ros:${ROS_DISTRO}-ros-base', '')]
-    assert re.search(r'^ARG ROS_DISTRO=jazzy$', text, flags=re.MULTILINE)
-    assert re.search(r'pip wheel .*"pybullet==\$\{PYBULLET_VERSION\}"', text)
-    assert 'build-essential' in text
-    assert 'COPY --from=pybullet /wheels /tmp/wheels' in text
-    assert re.search(r'pip install .*-c /tmp/constraints.txt /tmp/wheels/pybullet-\*\.whl', text)
+def test_dockerfile_uses_only_variables_in_scope() -> None:
+    text = (DOCKER / 'Dockerfile').read_text(encoding='utf-8')
+    assert dockerfile_unknown_variables(text) == []
 
 
-def test_dockerfile_python_pins_agree_with_the_setup_files() -> None:
-    text = _dockerfile()
-    version = re.search(r'^ARG PYBULLET_VERSION=(\S+)$', text, flags=re.MULTILINE)
-    assert version is not None
-    sim_setup = (ROOT / 'src' / 'worm_sim' / 'setup.py').read_text()
-    wanted = re.search(r"'pybullet([^']+)'", sim_setup)
-    assert wanted is not None
-    assert version.group(1) in SpecifierSet(wanted.group(1))
-    for pin in re.findall(r'"((?:rosbags|cyclonedds)[^"]+)"', text):
-        owner = 'worm_bag' if pin.startswith('rosbags') else 'worm_common'
-        assert f"'{pin}'" in (ROOT / 'src' / owner / 'setup.py').read_text(), pin
+def test_variable_check_reports_arguments_out_of_scope() -> None:
+    # The checker itself: a stage that lost its ARG, and a FROM with an undeclared argument.
+    text = (DOCKER / 'Dockerfile').read_text(encoding='utf-8')
+    _, stages = parse_dockerfile(text)
+    arg = next(i for i in stages[0].instructions if i.keyword == 'ARG')
+    lost = text.replace(f'ARG {arg.args}\n', '', 1)
+    assert any(arg.args.partition('=')[0] in p for p in dockerfile_unknown_variables(lost))
+    assert dockerfile_unknown_variables('FROM ros:${DISTRO}\nRUN true\n') == [
+        'FROM ros:${DISTRO}: $DISTRO is not a global ARG']
+    assert dockerfile_unknown_variables('ARG TAG\nFROM ros:${TAG}\n') == [
+        'FROM ros:${TAG}: $TAG has no default']
+    assert dockerfile_unknown_variables('ARG TAG=1\nFROM ros:${TAG}\nUSER ${TAG}\n') == [
+        'line 3 USER: $TAG (a global ARG: declare it again in the stage)']
+
+
+def test_dockerfile_bases_resolve_and_copied_stages_share_the_final_base() -> None:
+    preamble, stages = _dockerfile()
+    bases = _resolved_bases(preamble, stages)
+    for base in bases:
+        assert base.startswith('stage:') or _IMAGE_REF.fullmatch(base), base
+    names = [s.name for s in stages]
+    for index, stage in enumerate(stages):
+        for ins in stage.instructions:
+            found = re.search(r'--from=(\S+)', ins.args)
+            if ins.keyword == 'COPY' and found:
+                source = found.group(1)
+                assert source in names[:index], f'COPY --from={source}: no earlier stage'
+                # What one stage builds (the pybullet wheel) is for the Python of the other.
+                assert bases[names.index(source)] == bases[index], (source, bases)
 
 
 def test_dockerfile_copies_every_package_manifest_before_rosdep() -> None:
-    text = _dockerfile()
-    rosdep_at = text.index('rosdep install')
-    for manifest in sorted((ROOT / 'src').glob('*/package.xml')):
-        pkg = manifest.parent.name
-        line = f'COPY --chown=worm:worm src/{pkg}/package.xml src/{pkg}/'
-        assert line in text, pkg
-        assert text.index(line) < rosdep_at, pkg
-
-
-def test_dockerfile_skips_only_pip_keys_that_it_installs_itself() -> None:
-    text = _dockerfile()
-    skipped = re.search(r'--skip-keys "([^"]+)"', text)
-    assert skipped is not None
-    keys = skipped.group(1).split()
-    manifests = ' '.join(p.read_text() for p in (ROOT / 'src').glob('*/package.xml'))
-    installs = {'python3-pybullet-pip': 'pybullet-*.whl', 'python3-rosbags-pip': '"rosbags>='}
-    assert sorted(keys) == sorted(installs)
-    for key in keys:
-        assert f'>{key}<' in manifests, key
-        assert installs[key] in text, key
-
-
-def test_dockerfile_entrypoint_sources_ros_and_the_workspace() -> None:
-    text = _dockerfile()
-    assert 'colcon build --symlink-install' in text
-    assert "'source \"/opt/ros/${ROS_DISTRO}/setup.bash\"' 'source /ws/install/setup.bash'" in text
-    assert 'ENTRYPOINT ["/usr/local/bin/worm-entrypoint"]' in text
-    assert re.search(r'^USER \$\{WORM_UID\}$', text, flags=re.MULTILINE)
-
-
-def test_docker_context_filter_lets_in_what_the_dockerfile_copies() -> None:
-    lines = (DOCKER / 'Dockerfile.dockerignore').read_text().splitlines()
-    rules = [line for line in lines if line and not line.startswith('#')]
-    assert rules[0] == '**'
-    copied = set(re.findall(r'^COPY --chown=\S+ (\S+) ', _dockerfile(), flags=re.MULTILINE))
-    allowed = {r[1:].rstrip('/') for r in rules if r.startswith('!')}
-    for source in copied:
-        assert any(source == a or source.startswith(a + '/') for a in allowed), source
-
-
-def test_compose_scenarios_share_the_image_and_the_host_network() -> None:
-    services = _compose_services()
-    assert set(SCENARIOS) <= set(services)
-    for name, service in services.items():
-        assert service['profiles'] == [name], name
-        assert service['image'] == 'worm:jazzy', name
-        assert (DOCKER / service['build']['context'] / service['build']['dockerfile']).is_file()
-        assert service['network_mode'] == 'host', name
-        assert service['ipc'] == 'host', name
-        assert service['environment']['ROS_DOMAIN_ID'] == '${ROS_DOMAIN_ID:-0}', name
-        for volume in service['volumes']:
-            assert volume.split(':')[-1].startswith('/'), volume
-
-
-def test_compose_passes_the_serial_port_through_to_hardware_and_twin() -> None:
-    services = _compose_services()
-    assert 'devices' not in services['sim']
-    for name in ('hardware', 'twin'):
-        service = services[name]
-        assert [d.split(':')[-1] for d in service['devices']] == [SERIAL_IN_CONTAINER], name
-        assert service['devices'][0].startswith('${WORM_PORT:-/dev/ttyUSB0}:'), name
-        assert service['group_add'] == ['dialout'], name
-        assert _launch_of(service)[1]['port'] == SERIAL_IN_CONTAINER, name
-
-
-@pytest.mark.parametrize(('service', 'launch_file'), sorted(SCENARIOS.items()))
-def test_compose_launches_files_that_exist_with_declared_arguments(service: str,
-                                                                   launch_file: str) -> None:
-    name, arguments = _launch_of(_compose_services()[service])
-    assert name == launch_file
-    assert (LAUNCH / name).is_file()
-    plan = _load(LAUNCH / name, arguments)
-    assert plan.nodes
-    if 'gui' in arguments:
-        assert arguments['gui'] == 'false'
-
-
-def test_compose_test_service_runs_colcon_test_and_reports_results() -> None:
-    command = ' '.join(_compose_services()['test']['command'])
-    assert 'colcon test ' in command and command.endswith('colcon test-result --verbose')
+    _, stages = _dockerfile()
+    final = stages[-1].instructions
+    rosdep = next(i for i, ins in enumerate(final) if 'rosdep install' in ins.args)
+    copied = {w for ins in final[:rosdep] if ins.keyword == 'COPY' for w in ins.args.split()}
+    for manifest in sorted(SRC.glob('*/package.xml')):
+        assert manifest.relative_to(ROOT).as_posix() in copied, manifest.parent.name
 
 
 def _workflow() -> dict[Any, Any]:
-    workflow = _yaml(ROOT / '.github' / 'workflows' / 'ros.yml')
-    assert isinstance(workflow, dict)
-    return workflow
+    files = sorted(WORKFLOWS.glob('*.y*ml'))
+    assert len(files) == 1, files
+    return yaml.safe_load(files[0].read_text(encoding='utf-8'))
 
 
-def _runs(job: dict[str, Any]) -> str:
-    return '\n'.join(step.get('run', '') for step in job['steps'])
+def _workflow_scripts() -> list[str]:
+    return [step['run'] for job in _workflow()['jobs'].values() for step in job['steps']
+            if 'run' in step]
+
+
+def _file_commands(which: str) -> list[list[str]]:
+    if which == 'Dockerfile':
+        _, stages = _dockerfile()
+        scripts = [ins.args for s in stages for ins in s.instructions if ins.keyword == 'RUN']
+    else:
+        scripts = _workflow_scripts()
+    return [argv for script in scripts for argv in split_commands(script)]
+
+
+def _defaults(which: str) -> dict[str, str | None]:
+    if which == 'Dockerfile':
+        preamble, stages = _dockerfile()
+        return _arg_defaults(preamble + [i for s in stages for i in s.instructions])
+    return {k: str(v) for k, v in _workflow().get('env', {}).items()}
+
+
+def _pip_installs(which: str, verbs: tuple[str, ...] = ('install', 'wheel')) -> list[Requirement]:
+    """Requirements that `pip <verb>` commands of ``which`` name, arguments substituted."""
+    out = []
+    for argv in _pip_commands(which, verbs):
+            for word in argv:
+                try:
+                    out.append(Requirement(_substitute(word, _defaults(which))))
+                except InvalidRequirement:
+                    pass
+    return out
+
+
+def _pip_commands(which: str, verbs: tuple[str, ...]) -> list[list[str]]:
+    return [argv for argv in _file_commands(which)
+            if 'pip' in argv and argv[argv.index('pip') + 1:][:1] in [[v] for v in verbs]]
+
+
+@pytest.mark.parametrize('which', ['Dockerfile', 'workflow'])
+def test_pip_pins_agree_with_the_setup_files(which: str) -> None:
+    wanted = _requirements()
+    pinned = [r for r in _pip_installs(which) if r.specifier]
+    assert pinned, which
+    for req in pinned:
+        assert req.name in wanted, f'{which} installs {req} that no setup.py asks for'
+        exact = [s.version for s in req.specifier if s.operator == '==']
+        if exact:
+            assert Version(exact[0]) in wanted[req.name], (which, str(req), wanted[req.name])
+        else:
+            assert req.specifier == wanted[req.name], (which, str(req), wanted[req.name])
+
+
+@pytest.mark.parametrize('which', ['Dockerfile', 'workflow'])
+def test_rosdep_skips_only_pip_keys_that_the_file_installs_itself(which: str) -> None:
+    rosdep = [a for a in _file_commands(which) if a[:2] == ['rosdep', 'install']]
+    assert rosdep, which
+    skipped = rosdep[0][rosdep[0].index('--skip-keys') + 1].split()
+    installed = {canonical(r.name) for r in _pip_installs(which, ('install',))}
+    installed |= {canonical(m.group(1)) for a in _pip_commands(which, ('install',))
+                  for w in a if (m := re.search(r'(?:^|/)(\w+)-[^/]*\.whl$', w))}
+    keys = _manifest_keys()
+    for key in skipped:
+        assert key in keys, f'{which} skips {key}, which no package.xml names'
+        name = re.fullmatch(r'python3-(.+)-pip', key)
+        assert name is not None, key
+        assert canonical(name.group(1)) in installed, f'{which} skips {key} but never installs it'
+
+
+def canonical(name: str) -> str:
+    """A distribution name as pip compares it."""
+    return re.sub(r'[-_.]+', '-', name).lower()
+
+
+# --- the workflow -------------------------------------------------------------------------------
+
+def _jobs() -> dict[str, Any]:
+    return _workflow()['jobs']
+
+
+def _job_commands(job: dict[str, Any]) -> list[tuple[int, list[str]]]:
+    """(step index, argv) of each simple command the job's run steps execute, in order."""
+    return [(index, argv) for index, step in enumerate(job['steps']) if 'run' in step
+            for argv in split_commands(step['run'])]
+
+
+def _prefix(short: list[str], long: list[str]) -> bool:
+    return long[:len(short)] == short
 
 
 def test_workflow_runs_on_pushes_and_pull_requests() -> None:
     workflow = _workflow()
     triggers = workflow.get('on', workflow.get(True))  # YAML 1.1 reads a bare `on` as true
     assert {'push', 'pull_request'} <= set(triggers)
-    assert set(workflow['jobs']) == {'colcon', 'dev-test'}
-    for job in workflow['jobs'].values():
-        assert job['runs-on'] == 'ubuntu-latest'
-        assert job['steps'][0]['uses'] == 'actions/checkout@v4'
+
+
+def test_workflow_runs_the_quick_start_test_command_on_a_supported_python() -> None:
+    readme = _readme()
+    quick = [argv for block in code_blocks(readme, 'Quick start')
+             for argv, comment in commands(block) if 'test' in comment]
+    assert quick, 'the quick start names no test command'
+    minimum = re.search(r'^#+ Quick start.*Python ≥ (\d+\.\d+)', readme, flags=re.MULTILINE)
+    assert minimum is not None
+    for argv in quick:
+        jobs = [job for job in _jobs().values()
+                if any(a == argv for _, a in _job_commands(job))]
+        assert jobs, f'no job runs {shlex.join(argv)}'
+        for job in jobs:
+            step = next(s for s in job['steps'] if s.get('run') and argv in split_commands(
+                s['run']))
+            assert step.get('working-directory', '.') == '.', step
+            python = [s['with']['python-version'] for s in job['steps']
+                      if s.get('uses', '').startswith('actions/setup-python')]
+            assert python, 'the job runs on whatever Python the runner has'
+            assert Version(str(python[0])) >= Version(minimum.group(1)), python
+
+
+def test_workflow_builds_and_tests_with_the_readme_ros_commands() -> None:
+    readme = _readme()
+    block = code_blocks(readme, 'With ROS 2')[0]
+    steps = [argv for argv, _ in commands(block)]
+    build = next(i for i, a in enumerate(steps) if a[:2] == ['colcon', 'build'])
+    wanted = [a for a in steps[:build + 1] if a[0] != 'source']
+    # The README's prose names the test command: "`colcon test` runs each package's tests".
+    wanted += [shlex.split(c) for c in re.findall(r'`(colcon test[^`]*)` runs', readme)]
+    built = len([a for a in steps[:build + 1] if a[0] != 'source']) - 1
+    assert len(wanted) > built + 1, 'the README names no colcon test command'
+    sources = [a for a in steps[:build] if a[0] == 'source']
+    for job in _jobs().values():
+        runs, hits, at = _job_commands(job), [], 0
+        for argv in wanted:
+            hit = next((k for k in range(at, len(runs)) if _prefix(argv, runs[k][1])), None)
+            if hit is None:
+                break
+            hits.append(hit)
+            at = hit + 1
+        if len(hits) == len(wanted):
+            # Each run step is its own shell: colcon build's step sources what the README does.
+            step = runs[hits[built]][0]
+            before = [a for s, a in runs[:hits[built]] if s == step]
+            for source in sources:
+                assert source in before, shlex.join(source)
+            return
+    pytest.fail(f'no job runs {[shlex.join(a) for a in wanted]} in this order')
+
+
+_GITHUB_SET = re.compile(r'(GITHUB|RUNNER|CI|ACTIONS)(_\w+)?')
+
+
+def test_workflow_scripts_use_only_variables_the_workflow_defines() -> None:
+    workflow = _workflow()
+    for name, job in workflow['jobs'].items():
+        image = str(job.get('container', '')).split(':')[0].split('/')[-1]
         for step in job['steps']:
-            assert 'run' in step or re.fullmatch(r'[\w-]+/[\w-]+@v\d+', step['uses']), step
+            if 'run' not in step:
+                continue
+            defined = set(workflow.get('env', {})) | set(job.get('env', {}))
+            defined |= set(step.get('env', {})) | IMAGE_ENV.get(image, set()) | ALWAYS_SET
+            script = _unquoted_shell(re.sub(r'\$\{\{.*?\}\}', '', step['run']))
+            defined |= set(_ASSIGNED.findall(script))
+            unknown = {v for v in _used(script) - defined if not _GITHUB_SET.fullmatch(v)}
+            assert not unknown, (name, step.get('name'), sorted(unknown))
 
 
-def test_workflow_builds_and_tests_with_colcon_in_a_jazzy_container() -> None:
-    job = _workflow()['jobs']['colcon']
-    assert job['container'].startswith('ros:jazzy')
-    runs = _runs(job)
-    for needed in ('rosdep install --from-paths src --ignore-src',
-                   'pip wheel --no-deps --no-build-isolation', 'colcon build --symlink-install',
-                   'colcon test ', 'colcon test-result --verbose'):
-        assert needed in runs, needed
-    assert runs.index('colcon build') < runs.index('colcon test ') < runs.index('test-result')
-    cache = next(s for s in job['steps'] if s.get('uses', '').startswith('actions/cache@'))
-    built = next(s for s in job['steps'] if 'pip wheel' in s.get('run', ''))
-    assert built['if'] == f"steps.{cache['id']}.outputs.cache-hit != 'true'"
+def test_workflow_expressions_name_steps_and_env_that_exist() -> None:
+    workflow = _workflow()
+    for name, job in workflow['jobs'].items():
+        ids = {s['id'] for s in job['steps'] if 'id' in s}
+        env = set(workflow.get('env', {})) | set(job.get('env', {}))
+        for step in job['steps']:
+            text = yaml.safe_dump(step)
+            for ref in re.findall(r'steps\.([\w-]+)\.', text):
+                assert ref in ids, (name, step.get('name'), ref)
+            for ref in re.findall(r'env\.(\w+)', text):
+                assert ref in env | set(step.get('env', {})), (name, step.get('name'), ref)
 
 
-def test_workflow_runs_dev_test_on_python_3_11() -> None:
-    job = _workflow()['jobs']['dev-test']
-    setup = next(s for s in job['steps'] if s.get('uses', '').startswith('actions/setup-python'))
-    assert setup['with']['python-version'] == '3.11'
-    assert _runs(job).strip() == './dev test'
+def test_image_workflow_and_readme_target_one_ros_distribution() -> None:
+    preamble, stages = _dockerfile()
+    distros = {'Dockerfile': _resolved_bases(preamble, stages)[-1].split(':')[1].split('-')[0]}
+    for name, job in _jobs().items():
+        if 'container' in job:
+            distros[f'workflow {name}'] = str(job['container']).split(':')[1].split('-')[0]
+        for _, argv in _job_commands(job):
+            if '--rosdistro' in argv:
+                distros[f'workflow {name} {argv[0]}'] = argv[argv.index('--rosdistro') + 1]
+    for path in re.findall(r'/opt/ros/(\w+)/', _readme()):
+        distros.setdefault('README', path)
+        assert path == distros['README'], path
+    distros['compose image'] = {s['image'] for s in _services().values()}.pop().split(':')[1]
+    assert len(set(distros.values())) == 1, distros
+
+
+# --- RViz view ----------------------------------------------------------------------------------
+
+def _read_yaml(path: Path) -> Any:
+    return yaml.safe_load(path.read_text(encoding='utf-8'))
 
 
 def _display(config: dict[str, Any], plugin: str) -> dict[str, Any]:
@@ -237,7 +770,7 @@ def _display(config: dict[str, Any], plugin: str) -> dict[str, Any]:
 
 
 def test_rviz_view_shows_model_tf_range_and_odometry_in_odom() -> None:
-    config = _yaml(ROOT / 'src' / 'worm_bringup' / 'config' / 'worm.rviz')
+    config = _read_yaml(ROOT / 'src' / 'worm_bringup' / 'config' / 'worm.rviz')
     assert config['Visualization Manager']['Global Options']['Fixed Frame'] == 'odom'
     model = _display(config, 'RobotModel')
     assert model['Description Source'] == 'Topic'
@@ -251,7 +784,7 @@ def test_rviz_view_shows_model_tf_range_and_odometry_in_odom() -> None:
 
 
 def _view_actions() -> tuple[list[Any], list[Any]]:
-    actions = _yaml(LAUNCH / 'view.launch.yaml')['launch']
+    actions = _read_yaml(LAUNCH / 'view.launch.yaml')['launch']
     group = next(a['group']['children'] for a in actions if 'group' in a)
     return actions, group
 
@@ -282,5 +815,6 @@ def test_view_launch_joins_base_link_to_the_urdf_root_and_starts_rviz_with_the_c
 
 
 def test_view_launch_is_ros_only_and_our_launcher_says_why() -> None:
+    context = SubstitutionContext(find_share=find_package_share, find_prefix=find_package_prefix)
     with pytest.raises(WormError, match="unknown substitution 'command'"):
-        _load(LAUNCH / 'view.launch.yaml', {})
+        load_launch_file(LAUNCH / 'view.launch.yaml', {}, context=context)

@@ -103,18 +103,25 @@ def _bag_problem(path: Path) -> str:
         return f'bag {path} is not readable: {type(err).__name__}: {err}'
     return ''
 
-def _in_interpreter_startup(out: str) -> bool:
-    """A KeyboardInterrupt raised in Python's own start-up (site), before any line of ours."""
-    return 'Traceback' in out and '<frozen site>' in out and 'worm_' not in out.split(
-        'Traceback', 1)[1].replace('__editable___worm_', '')
+def _before_our_code(out: str) -> bool:
+    """
+    A KeyboardInterrupt raised before the first line of ours ran.
+
+    Python's own start-up (site and its ``.pth`` files) or the console script's first import
+    statement before it reaches worm_common: no frame of the traceback is in a worm package.
+    """
+    if 'Traceback' not in out or not out.rstrip().endswith('KeyboardInterrupt'):
+        return False
+    frames = re.findall(r'File "([^"]+)"', out.split('Traceback', 1)[1])
+    return not any('/worm_' in f and '__editable__' not in f for f in frames)
 
 
 def _check(result: TrialResult, target: Target, proc: Proc, tmp: Path) -> None:
     sig, out = result.trial.sig, proc.output
-    if _in_interpreter_startup(out):
-        # Python's own: SIGINT while site imports the .pth files, before our code can set a
-        # handler (docs/launch.md, Signals); recorded, not counted.
-        result.notes.append('SIGINT inside the interpreter start-up (site)')
+    if _before_our_code(out):
+        # Python's own: SIGINT before any line of ours could set a handler (docs/launch.md,
+        # Signals); recorded, not counted.
+        result.notes.append('SIGINT before the first line of ours (Python start-up)')
         return
     if result.code is None:
         result.problems.append(f'still running {EXIT_LIMIT} s after the signal')

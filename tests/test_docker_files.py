@@ -18,9 +18,6 @@ No Docker engine is needed: these are static checks (the image itself is built b
 
 from __future__ import annotations
 
-import ast
-from collections.abc import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 import re
 import shlex
@@ -30,310 +27,44 @@ import sys
 from typing import Any
 
 from packaging.requirements import InvalidRequirement, Requirement
-from packaging.specifiers import SpecifierSet
 from packaging.version import Version
 import pytest
 import yaml
 
+from tests.container_files import (
+    ALWAYS_SET,
+    arg_defaults,
+    ASSIGNED,
+    canonical,
+    code_blocks,
+    commands,
+    COMPOSE_FILE,
+    console_scripts,
+    defines,
+    DOCKER,
+    dockerfile,
+    dockerfile_unknown_variables,
+    IMAGE_ENV,
+    IMAGE_REF,
+    is_prefix,
+    LAUNCH,
+    manifest_keys,
+    parse_dockerfile,
+    readme_text,
+    requirements,
+    resolved_bases,
+    ROOT,
+    split_commands,
+    SRC,
+    substitute,
+    unquoted_shell,
+    variables_used,
+    WORKFLOWS,
+)
 from worm_common.errors import WormError
 from worm_common.launch import find_package_prefix, find_package_share, load_launch_file
 from worm_common.launch.actions import LaunchPlan, ParamValueArg
 from worm_common.launch.substitutions import SubstitutionContext
-
-
-ROOT = Path(__file__).resolve().parent.parent
-SRC = ROOT / 'src'
-DOCKER = ROOT / 'docker'
-LAUNCH = SRC / 'worm_bringup' / 'launch'
-WORKFLOWS = ROOT / '.github' / 'workflows'
-COMPOSE_FILE = 'docker/compose.yaml'
-#: Variables a base image sets (the official ros images: ENV ROS_DISTRO, LANG, LC_ALL) and every
-#: image or runner has.
-IMAGE_ENV = {'ros': {'ROS_DISTRO', 'LANG', 'LC_ALL'}}
-ALWAYS_SET = {'HOME', 'PATH', 'PWD', 'USER', 'SHELL'}
-#: Docker's predefined build arguments (usable without ARG).
-PREDEFINED_ARGS = {'HTTP_PROXY', 'HTTPS_PROXY', 'FTP_PROXY', 'NO_PROXY', 'ALL_PROXY',
-                   'http_proxy', 'https_proxy', 'ftp_proxy', 'no_proxy', 'all_proxy'}
-#: Instructions in which Docker itself substitutes variables (RUN leaves them to the shell).
-SUBSTITUTED = {'ADD', 'COPY', 'ENV', 'EXPOSE', 'FROM', 'LABEL', 'STOPSIGNAL', 'USER', 'VOLUME',
-               'WORKDIR', 'ONBUILD', 'ARG'}
-_VAR = re.compile(r'\$(?:\{([A-Za-z_]\w*)(?:[:?+-][^}]*)?\}|([A-Za-z_]\w*))')
-_ASSIGNED = re.compile(r'(?:^|[\s;&|(])(?:export\s+)?([A-Za-z_]\w*)=')
-_IMAGE_REF = re.compile(r'[a-z0-9]+(?:[._/-][a-z0-9]+)*(?::\w[\w.-]{0,127})?'
-                        r'(?:@sha256:[0-9a-f]{64})?')
-
-
-# --- Dockerfile -------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Instruction:
-    """One Dockerfile instruction, continuation lines joined and comment lines dropped."""
-
-    keyword: str
-    args: str
-    line: int
-
-
-@dataclass
-class Stage:
-    """A build stage: its FROM (as written), its name and its instructions."""
-
-    base: str
-    name: str | None
-    instructions: list[Instruction] = field(default_factory=list)
-
-
-def parse_dockerfile(text: str) -> tuple[list[Instruction], list[Stage]]:
-    """The global instructions (before the first FROM) and the stages of ``text``."""
-    instructions: list[Instruction] = []
-    pending, start = '', 0
-    for number, raw in enumerate(text.splitlines(), start=1):
-        stripped = raw.strip()
-        if not stripped or stripped.startswith('#'):
-            continue   # comments and blank lines, also inside a continued instruction
-        if not pending:
-            start = number
-        if stripped.endswith('\\'):
-            pending += stripped[:-1] + ' '
-            continue
-        keyword, _, args = (pending + stripped).partition(' ')
-        instructions.append(Instruction(keyword.upper(), args.strip(), start))
-        pending = ''
-    assert not pending, 'the Dockerfile ends inside a continued instruction'
-    preamble: list[Instruction] = []
-    stages: list[Stage] = []
-    for ins in instructions:
-        if ins.keyword == 'FROM':
-            words = [w for w in ins.args.split() if not w.startswith('--')]
-            name = words[2] if len(words) == 3 and words[1].upper() == 'AS' else None
-            stages.append(Stage(words[0], name))
-        elif stages:
-            stages[-1].instructions.append(ins)
-        else:
-            preamble.append(ins)
-    return preamble, stages
-
-
-def _dockerfile() -> tuple[list[Instruction], list[Stage]]:
-    return parse_dockerfile((DOCKER / 'Dockerfile').read_text(encoding='utf-8'))
-
-
-def _arg_defaults(instructions: list[Instruction]) -> dict[str, str | None]:
-    out: dict[str, str | None] = {}
-    for ins in instructions:
-        if ins.keyword == 'ARG':
-            name, eq, default = ins.args.partition('=')
-            out[name.strip()] = default.strip().strip('"') if eq else None
-    return out
-
-
-def _env_names(args: str) -> set[str]:
-    if '=' not in args.split()[0]:
-        return {args.split()[0]}      # legacy form ENV NAME value
-    return set(re.findall(r'(?:^|\s)([A-Za-z_]\w*)=', args))
-
-
-def _unquoted_shell(script: str) -> str:
-    """``script`` without its single-quoted parts (the shell does not expand them)."""
-    return re.sub(r"'[^']*'", "''", script)
-
-
-def _used(text: str) -> set[str]:
-    return {a or b for a, b in _VAR.findall(text)}
-
-
-def _substitute(text: str, values: dict[str, str | None]) -> str:
-    def one(m: re.Match[str]) -> str:
-        value = values.get(m.group(1) or m.group(2))
-        assert value is not None, f'{m.group(0)} has no default'
-        return value
-    return _VAR.sub(one, text)
-
-
-def _resolved_bases(preamble: list[Instruction], stages: list[Stage]) -> list[str]:
-    """Each stage's base image with the global ARG defaults, or ``stage:<name>``."""
-    defaults = _arg_defaults(preamble)
-    names: set[str] = set()
-    out = []
-    for stage in stages:
-        base = _substitute(stage.base, defaults)
-        out.append(f'stage:{base}' if base in names else base)
-        if stage.name:
-            names.add(stage.name)
-    return out
-
-
-def _stage_unknowns(stage: Stage, global_args: set[str],
-                    inherited: set[str]) -> Iterator[tuple[int, str, str]]:
-    """(line, instruction, variable) of each use of a variable not in scope there."""
-    known = set(inherited) | ALWAYS_SET | PREDEFINED_ARGS
-    for ins in stage.instructions:
-        if ins.keyword in SUBSTITUTED:
-            used = _used(ins.args.partition('=')[2] if ins.keyword == 'ARG' else ins.args)
-        elif ins.keyword == 'RUN':
-            script = _unquoted_shell(ins.args)
-            known |= set(_ASSIGNED.findall(script))
-            used = _used(script)
-        else:
-            used = set()
-        for name in sorted(used - known):
-            hint = ' (a global ARG: declare it again in the stage)' if name in global_args else ''
-            yield ins.line, ins.keyword, name + hint
-        if ins.keyword == 'ARG':
-            known.add(ins.args.partition('=')[0].strip())
-        elif ins.keyword == 'ENV':
-            known |= _env_names(ins.args)
-
-
-def dockerfile_unknown_variables(text: str) -> list[str]:
-    """Every variable ``text`` uses where no ARG, ENV or base image sets it."""
-    preamble, stages = parse_dockerfile(text)
-    defaults = _arg_defaults(preamble)
-    global_args = set(defaults)
-    problems = [f'FROM {s.base}: ${name} ' + ('has no default' if name in defaults
-                                              else 'is not a global ARG')
-                for s in stages for name in sorted(_used(s.base))
-                if defaults.get(name) is None]
-    if problems:
-        return problems   # the bases do not resolve
-    env_of: dict[str, set[str]] = {}
-    for stage, base in zip(stages, _resolved_bases(preamble, stages), strict=True):
-        if base.startswith('stage:'):
-            inherited = env_of[base[len('stage:'):]]
-        else:
-            inherited = IMAGE_ENV.get(base.split(':')[0].split('/')[-1], set())
-        problems += [f'line {line} {keyword}: ${name}' for line, keyword, name in
-                     _stage_unknowns(stage, global_args, inherited)]
-        env = set(inherited)
-        for ins in stage.instructions:
-            if ins.keyword == 'ENV':
-                env |= _env_names(ins.args)
-        if stage.name:
-            env_of[stage.name] = env
-    return problems
-
-
-# --- setup files, READMEs and commands ----------------------------------------------------------
-
-def _setup_kwargs(setup: Path) -> dict[str, Any]:
-    """The literal keyword arguments of the setup() call in ``setup``."""
-    for node in ast.walk(ast.parse(setup.read_text(encoding='utf-8'))):
-        if isinstance(node, ast.Call) and getattr(node.func, 'id', None) == 'setup':
-            out = {}
-            for kw in node.keywords:
-                try:
-                    out[kw.arg] = ast.literal_eval(kw.value)
-                except ValueError:
-                    pass   # computed (package_name, glob calls)
-            return out
-    raise AssertionError(f'{setup} has no setup() call')
-
-
-def console_scripts() -> dict[str, dict[str, str]]:
-    """Per package folder: console script name → 'module:function'."""
-    out = {}
-    for setup in sorted(SRC.glob('*/setup.py')):
-        lines = _setup_kwargs(setup).get('entry_points', {}).get('console_scripts', [])
-        out[setup.parent.name] = {n.strip(): t.strip() for n, _, t in
-                                  (line.partition('=') for line in lines)}
-    return out
-
-
-def defines(package: str, target: str) -> bool:
-    """Whether the module of entry point ``target`` in src/``package`` defines its function."""
-    module, _, name = target.partition(':')
-    base = SRC / package / Path(*module.split('.'))
-    path = base.with_suffix('.py') if base.with_suffix('.py').is_file() else base / '__init__.py'
-    if not path.is_file():
-        return False
-    for node in ast.parse(path.read_text(encoding='utf-8')).body:
-        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and node.name == name:
-            return True
-        if isinstance(node, ast.ImportFrom) and any((a.asname or a.name) == name
-                                                    for a in node.names):
-            return True
-    return False
-
-
-def _requirements() -> dict[str, SpecifierSet]:
-    out: dict[str, SpecifierSet] = {}
-    for setup in SRC.glob('*/setup.py'):
-        for line in _setup_kwargs(setup).get('install_requires', []):
-            req = Requirement(line)
-            if req.specifier:   # several packages may ask: pip takes all their ranges
-                out[req.name] = out.get(req.name, SpecifierSet()) & req.specifier
-    return out
-
-
-def _manifest_keys() -> set[str]:
-    return {k for p in SRC.glob('*/package.xml')
-            for k in re.findall(r'<(?:\w+_)?depend>([^<]+)</', p.read_text(encoding='utf-8'))}
-
-
-def code_blocks(markdown: str, heading: str | None = None) -> list[str]:
-    """The ```bash blocks of ``markdown``; with ``heading``, those of that section only."""
-    blocks: list[str] = []
-    lang: str | None = None        # the language of the open fence, None outside fences
-    body: list[str] = []
-    inside = heading is None
-    for line in markdown.splitlines():
-        if lang is None and line.startswith('```'):
-            lang, body = line[3:].strip(), []
-        elif lang is not None and line.startswith('```'):
-            if inside and lang in ('bash', 'sh'):
-                blocks.append(''.join(body))
-            lang = None
-        elif lang is not None:
-            body.append(line + '\n')
-        elif heading is not None and re.match(r'#{1,6} ', line):
-            inside = line.lstrip('#').strip().startswith(heading)
-    return blocks
-
-
-_SEPARATORS = {';', '&&', '||', '|', '&', 'then', 'do', 'else', '(', ')'}
-
-
-def _words(code: str) -> list[str]:
-    lex = shlex.shlex(code, posix=True, punctuation_chars=True)
-    lex.whitespace_split = True
-    lex.commenters = '#'
-    return list(lex)
-
-
-def _strip_env(argv: list[str]) -> list[str]:
-    while argv and re.fullmatch(r'[A-Za-z_]\w*=\S*', argv[0]):
-        argv = argv[1:]
-    return argv
-
-
-def commands(script: str) -> list[tuple[list[str], str]]:
-    """(argv, trailing comment) of each command line of a shell ``script``; env prefixes cut."""
-    out = []
-    for line in script.replace('\\\n', ' ').splitlines():
-        argv = _strip_env(_words(line))
-        if argv:
-            comment = line.rpartition(' # ')[2] if ' # ' in line else ''
-            out.append((argv, comment.strip()))
-    return out
-
-
-def split_commands(script: str) -> list[list[str]]:
-    """The simple commands of a shell ``script`` (split at ;, &&, ||, |, then, do …)."""
-    out: list[list[str]] = []
-    for argv, _ in commands(script):
-        words: list[str] = []
-        for word in argv + [';']:
-            if word in _SEPARATORS:
-                if _strip_env(words):
-                    out.append(_strip_env(words))
-                words = []
-            else:
-                words.append(word)
-    return out
-
-
-def _readme() -> str:
-    return (ROOT / 'README.md').read_text(encoding='utf-8')
 
 
 # --- compose ------------------------------------------------------------------------------------
@@ -407,7 +138,7 @@ def test_readme_compose_commands_name_the_file_its_profiles_and_services() -> No
 def test_compose_shell_services_run_what_the_readme_says() -> None:
     # README.md: `docker compose -f docker/compose.yaml run --rm test   # colcon test`
     services, checked = _services(), 0
-    for block in code_blocks(_readme()):
+    for block in code_blocks(readme_text()):
         for argv, comment in commands(block):
             if argv[:2] != ['docker', 'compose'] or not comment:
                 continue
@@ -416,7 +147,7 @@ def test_compose_shell_services_run_what_the_readme_says() -> None:
                 sub == 'run') else []
             if command[:2] == ['bash', '-c']:
                 said = shlex.split(comment)
-                assert any(_prefix(said, a) for a in split_commands(command[2])), (comment,
+                assert any(is_prefix(said, a) for a in split_commands(command[2])), (comment,
                                                                                    command)
                 checked += 1
     assert checked, 'the README says of no shell service what it runs'
@@ -476,7 +207,7 @@ def test_containers_run_headless() -> None:
 
 
 def test_compose_builds_the_dockerfile_from_a_context_that_holds_what_it_copies() -> None:
-    _, stages = _dockerfile()
+    _, stages = dockerfile()
     sources = [w for s in stages for ins in s.instructions if ins.keyword == 'COPY'
                and '--from=' not in ins.args for w in ins.args.split()[:-1]
                if not w.startswith('--')]
@@ -533,10 +264,10 @@ def test_variable_check_reports_arguments_out_of_scope() -> None:
 
 
 def test_dockerfile_bases_resolve_and_copied_stages_share_the_final_base() -> None:
-    preamble, stages = _dockerfile()
-    bases = _resolved_bases(preamble, stages)
+    preamble, stages = dockerfile()
+    bases = resolved_bases(preamble, stages)
     for base in bases:
-        assert base.startswith('stage:') or _IMAGE_REF.fullmatch(base), base
+        assert base.startswith('stage:') or IMAGE_REF.fullmatch(base), base
     names = [s.name for s in stages]
     for index, stage in enumerate(stages):
         for ins in stage.instructions:
@@ -549,7 +280,7 @@ def test_dockerfile_bases_resolve_and_copied_stages_share_the_final_base() -> No
 
 
 def test_dockerfile_copies_every_package_manifest_before_rosdep() -> None:
-    _, stages = _dockerfile()
+    _, stages = dockerfile()
     final = stages[-1].instructions
     rosdep = next(i for i, ins in enumerate(final) if 'rosdep install' in ins.args)
     copied = {w for ins in final[:rosdep] if ins.keyword == 'COPY' for w in ins.args.split()}
@@ -570,7 +301,7 @@ def _workflow_scripts() -> list[str]:
 
 def _file_commands(which: str) -> list[list[str]]:
     if which == 'Dockerfile':
-        _, stages = _dockerfile()
+        _, stages = dockerfile()
         scripts = [ins.args for s in stages for ins in s.instructions if ins.keyword == 'RUN']
     else:
         scripts = _workflow_scripts()
@@ -579,8 +310,8 @@ def _file_commands(which: str) -> list[list[str]]:
 
 def _defaults(which: str) -> dict[str, str | None]:
     if which == 'Dockerfile':
-        preamble, stages = _dockerfile()
-        return _arg_defaults(preamble + [i for s in stages for i in s.instructions])
+        preamble, stages = dockerfile()
+        return arg_defaults(preamble + [i for s in stages for i in s.instructions])
     return {k: str(v) for k, v in _workflow().get('env', {}).items()}
 
 
@@ -590,7 +321,7 @@ def _pip_installs(which: str, verbs: tuple[str, ...] = ('install', 'wheel')) -> 
     for argv in _pip_commands(which, verbs):
             for word in argv:
                 try:
-                    out.append(Requirement(_substitute(word, _defaults(which))))
+                    out.append(Requirement(substitute(word, _defaults(which))))
                 except InvalidRequirement:
                     pass
     return out
@@ -603,7 +334,7 @@ def _pip_commands(which: str, verbs: tuple[str, ...]) -> list[list[str]]:
 
 @pytest.mark.parametrize('which', ['Dockerfile', 'workflow'])
 def test_pip_pins_agree_with_the_setup_files(which: str) -> None:
-    wanted = _requirements()
+    wanted = requirements()
     pinned = [r for r in _pip_installs(which) if r.specifier]
     assert pinned, which
     for req in pinned:
@@ -623,17 +354,12 @@ def test_rosdep_skips_only_pip_keys_that_the_file_installs_itself(which: str) ->
     installed = {canonical(r.name) for r in _pip_installs(which, ('install',))}
     installed |= {canonical(m.group(1)) for a in _pip_commands(which, ('install',))
                   for w in a if (m := re.search(r'(?:^|/)(\w+)-[^/]*\.whl$', w))}
-    keys = _manifest_keys()
+    keys = manifest_keys()
     for key in skipped:
         assert key in keys, f'{which} skips {key}, which no package.xml names'
         name = re.fullmatch(r'python3-(.+)-pip', key)
         assert name is not None, key
         assert canonical(name.group(1)) in installed, f'{which} skips {key} but never installs it'
-
-
-def canonical(name: str) -> str:
-    """A distribution name as pip compares it."""
-    return re.sub(r'[-_.]+', '-', name).lower()
 
 
 # --- the workflow -------------------------------------------------------------------------------
@@ -648,10 +374,6 @@ def _job_commands(job: dict[str, Any]) -> list[tuple[int, list[str]]]:
             for argv in split_commands(step['run'])]
 
 
-def _prefix(short: list[str], long: list[str]) -> bool:
-    return long[:len(short)] == short
-
-
 def test_workflow_runs_on_pushes_and_pull_requests() -> None:
     workflow = _workflow()
     triggers = workflow.get('on', workflow.get(True))  # YAML 1.1 reads a bare `on` as true
@@ -659,7 +381,7 @@ def test_workflow_runs_on_pushes_and_pull_requests() -> None:
 
 
 def test_workflow_runs_the_quick_start_test_command_on_a_supported_python() -> None:
-    readme = _readme()
+    readme = readme_text()
     quick = [argv for block in code_blocks(readme, 'Quick start')
              for argv, comment in commands(block) if 'test' in comment]
     assert quick, 'the quick start names no test command'
@@ -680,7 +402,7 @@ def test_workflow_runs_the_quick_start_test_command_on_a_supported_python() -> N
 
 
 def test_workflow_builds_and_tests_with_the_readme_ros_commands() -> None:
-    readme = _readme()
+    readme = readme_text()
     block = code_blocks(readme, 'With ROS 2')[0]
     steps = [argv for argv, _ in commands(block)]
     build = next(i for i, a in enumerate(steps) if a[:2] == ['colcon', 'build'])
@@ -693,7 +415,7 @@ def test_workflow_builds_and_tests_with_the_readme_ros_commands() -> None:
     for job in _jobs().values():
         runs, hits, at = _job_commands(job), [], 0
         for argv in wanted:
-            hit = next((k for k in range(at, len(runs)) if _prefix(argv, runs[k][1])), None)
+            hit = next((k for k in range(at, len(runs)) if is_prefix(argv, runs[k][1])), None)
             if hit is None:
                 break
             hits.append(hit)
@@ -720,9 +442,9 @@ def test_workflow_scripts_use_only_variables_the_workflow_defines() -> None:
                 continue
             defined = set(workflow.get('env', {})) | set(job.get('env', {}))
             defined |= set(step.get('env', {})) | IMAGE_ENV.get(image, set()) | ALWAYS_SET
-            script = _unquoted_shell(re.sub(r'\$\{\{.*?\}\}', '', step['run']))
-            defined |= set(_ASSIGNED.findall(script))
-            unknown = {v for v in _used(script) - defined if not _GITHUB_SET.fullmatch(v)}
+            script = unquoted_shell(re.sub(r'\$\{\{.*?\}\}', '', step['run']))
+            defined |= set(ASSIGNED.findall(script))
+            unknown = {v for v in variables_used(script) - defined if not _GITHUB_SET.fullmatch(v)}
             assert not unknown, (name, step.get('name'), sorted(unknown))
 
 
@@ -740,15 +462,15 @@ def test_workflow_expressions_name_steps_and_env_that_exist() -> None:
 
 
 def test_image_workflow_and_readme_target_one_ros_distribution() -> None:
-    preamble, stages = _dockerfile()
-    distros = {'Dockerfile': _resolved_bases(preamble, stages)[-1].split(':')[1].split('-')[0]}
+    preamble, stages = dockerfile()
+    distros = {'Dockerfile': resolved_bases(preamble, stages)[-1].split(':')[1].split('-')[0]}
     for name, job in _jobs().items():
         if 'container' in job:
             distros[f'workflow {name}'] = str(job['container']).split(':')[1].split('-')[0]
         for _, argv in _job_commands(job):
             if '--rosdistro' in argv:
                 distros[f'workflow {name} {argv[0]}'] = argv[argv.index('--rosdistro') + 1]
-    for path in re.findall(r'/opt/ros/(\w+)/', _readme()):
+    for path in re.findall(r'/opt/ros/(\w+)/', readme_text()):
         distros.setdefault('README', path)
         assert path == distros['README'], path
     distros['compose image'] = {s['image'] for s in _services().values()}.pop().split(':')[1]

@@ -157,3 +157,16 @@ def test_anchored_refusal_names_the_joint_and_its_angle_in_degrees(direction: Di
 def test_limit_excess_is_empty_for_a_shift_within_the_limits() -> None:
     theta = _theta(0.05)  # at 10 cm the limit-free path already dips to -91.5°
     assert limit_excess(pose_a(theta), pose_b(theta), L, ROBOT.limits()) == []
+
+
+@pytest.mark.parametrize(('lower_deg', 'found'), [(-103.0, True), (-102.6, False)])
+def test_15_cm_shift_needs_a_joint_3_range_to_about_minus_102_8_deg(lower_deg: float,
+                                                                     found: bool) -> None:
+    # docs/gait.md: the planner finds the 15 cm shift once joint_3 may reach -102.8°.
+    theta = _theta(0.15)
+    limits = list(ROBOT.limits())
+    limits[2] = (math.radians(lower_deg), limits[2][1])
+    path = footprint_path(pose_a(theta), pose_b(theta), L, limits)
+    assert path.success is found, path.reason
+    if found:
+        assert math.degrees(path.q[:, 2].min()) > lower_deg

@@ -13,8 +13,6 @@ from pathlib import Path
 import signal
 import time
 
-import pytest
-
 from tests.support import Proc, ProcessGroup
 
 
@@ -30,14 +28,6 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / _TICK
 
 
-def cpu_share_over(proc: Proc, window: float, settle: float = 1.0) -> float:
-    """The share of a core ``proc`` used in ``window`` seconds, from ``settle`` s on."""
-    time.sleep(settle)  # the end of its start-up (imports, discovery) is not its wait
-    start, t0 = cpu_seconds(proc.popen.pid), time.monotonic()
-    time.sleep(window)  # the measurement window itself, not a synchronisation
-    return (cpu_seconds(proc.popen.pid) - start) / (time.monotonic() - t0)
-
-
 def assert_stops_cleanly(proc: Proc, sig: int) -> None:
     proc.signal(sig)
     t0 = time.monotonic()
@@ -51,6 +41,9 @@ WAITS = {
     'topic echo': (('topic', 'echo', '/nothing', '--once'), 'does not appear to be published',
                    signal.SIGTERM),
     'topic hz': (('topic', 'hz', '/nothing'), 'does not appear to be published', signal.SIGINT),
+    'topic pub': (('topic', 'pub', '--once', '--max-wait-time-secs', '60', '/nothing',
+                   'std_msgs/msg/String', '{data: x}'),
+                  'Waiting for at least 1 matching subscription', signal.SIGTERM),
     'param get': (('param', 'get', '/nobody', 'rate', '--timeout', '60'), 'waiting for node',
                   signal.SIGTERM),
     'bag record': (('bag', 'record', '-o', '{tmp}/bag', '/nothing'), 'waiting for: /nothing',
@@ -58,21 +51,21 @@ WAITS = {
 }
 
 
-@pytest.mark.parametrize('verb', list(WAITS))
-def test_a_waiting_verb_sleeps_and_ends_on_a_signal(procs: ProcessGroup, tmp_path: Path,
-                                                     verb: str) -> None:
-    argv, waiting, sig = WAITS[verb]
-    proc = procs.worm(verb, *(a.format(tmp=tmp_path) for a in argv))
-    proc.wait_for(waiting)
-    share = cpu_share_over(proc, WINDOW)
-    assert share < CPU_LIMIT, f'{verb} used {share:.1%} of a core while waiting'
-    assert_stops_cleanly(proc, sig)
-
-
-def test_topic_pub_waiting_for_a_subscriber_ends_on_sigterm(procs: ProcessGroup) -> None:
-    proc = procs.worm('pub', 'topic', 'pub', '--once', '--max-wait-time-secs', '60', '/nothing',
-                      'std_msgs/msg/String', '{data: x}')
-    proc.wait_for('Waiting for at least 1 matching subscription')
-    share = cpu_share_over(proc, WINDOW)
-    assert share < CPU_LIMIT, f'topic pub used {share:.1%} of a core while waiting'
-    assert_stops_cleanly(proc, signal.SIGTERM)
+def test_waiting_verbs_sleep_and_end_on_a_signal(procs: ProcessGroup, tmp_path: Path) -> None:
+    # All at once (one measurement window for all of them keeps the suite short).
+    started = {verb: procs.worm(verb, *(a.replace('{tmp}', str(tmp_path)) for a in argv))
+               for verb, (argv, _, _) in WAITS.items()}
+    for verb, proc in started.items():
+        proc.wait_for(WAITS[verb][1], timeout=30)
+    time.sleep(1.0)  # the end of their start-up (imports, discovery) is not their wait
+    before = {verb: cpu_seconds(proc.popen.pid) for verb, proc in started.items()}
+    t0 = time.monotonic()
+    time.sleep(WINDOW)  # the measurement window itself, not a synchronisation
+    span = time.monotonic() - t0
+    shares = {verb: (cpu_seconds(proc.popen.pid) - before[verb]) / span
+              for verb, proc in started.items()}
+    report = 'CPU while waiting: ' + ', '.join(f'{v} {s:.2%}' for v, s in shares.items())
+    print('\n' + report)
+    assert all(share < CPU_LIMIT for share in shares.values()), report
+    for verb, proc in started.items():
+        assert_stops_cleanly(proc, WAITS[verb][2])

@@ -18,7 +18,7 @@ def test_telemetry_runs_in_the_time_the_positions_leave_one_servo_at_a_time():
     t = TelemetrySchedule((1, 2), rate=2.0, now=0.0)
     assert t.fits(cycle_start=0.0, period=PERIOD, now=0.005, first=True)
     assert not t.done(took=0.004, now=0.009) and t.current == 2
-    assert not t.fits(0.0, PERIOD, now=0.015, first=False)  # 0.015 + 0.004 > 0.9 * 0.02
+    assert not t.fits(0.0, PERIOD, now=0.013, first=False)  # 0.013 + 0.004 > 0.8 * 0.02
     assert t.skipped == 0  # one servo was read this cycle: not a skip
     assert t.fits(0.02, PERIOD, now=0.025, first=True)
     assert t.done(took=0.004, now=0.029) and t.last_sweep == 0.029
@@ -28,7 +28,7 @@ def test_telemetry_runs_in_the_time_the_positions_leave_one_servo_at_a_time():
 def test_telemetry_is_skipped_while_positions_fill_the_cycle_then_forced_once_late():
     t = TelemetrySchedule((1, 2), rate=2.0, now=0.0)
     t.cost = 0.005
-    assert not t.fits(cycle_start=0.0, period=PERIOD, now=0.014, first=True)
+    assert not t.fits(cycle_start=0.0, period=PERIOD, now=0.012, first=True)
     assert t.skipped == 1
     assert not t.fits(0.98, PERIOD, now=0.995, first=True)  # under two periods late
     assert t.fits(1.1, PERIOD, now=1.115, first=True)       # two periods late: forced

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 __all__ = ['CYCLE_SHARE', 'LATE_PERIODS', 'TelemetrySchedule']
 
 #: Telemetry may run until this fraction of the read period has passed since the cycle began.
-CYCLE_SHARE = 0.9
+CYCLE_SHARE = 0.8
 #: Telemetry periods a sweep may be late before one servo per cycle is read whatever it costs.
 LATE_PERIODS = 2.0
 

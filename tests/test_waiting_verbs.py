@@ -18,7 +18,7 @@ from tests.support import Proc, ProcessGroup
 
 #: CPU time allowed while waiting, as a share of one core.
 CPU_LIMIT = 0.01
-WINDOW = 3.0
+WINDOW = 4.0
 _TICK = os.sysconf('SC_CLK_TCK')
 
 
@@ -41,7 +41,7 @@ WAITS = {
     'topic echo': (('topic', 'echo', '/nothing', '--once'), 'does not appear to be published',
                    signal.SIGTERM),
     'topic hz': (('topic', 'hz', '/nothing'), 'does not appear to be published', signal.SIGINT),
-    'topic pub': (('topic', 'pub', '--once', '--max-wait-time-secs', '60', '/nothing',
+    'topic pub': (('topic', 'pub', '--once', '--max-wait-time-secs', '60', '/nobody_listens',
                    'std_msgs/msg/String', '{data: x}'),
                   'Waiting for at least 1 matching subscription', signal.SIGTERM),
     'param get': (('param', 'get', '/nobody', 'rate', '--timeout', '60'), 'waiting for node',

@@ -199,7 +199,8 @@ def test_bus_errors_never_escape_update(rig):
 
 def test_failed_attempts_are_counted_per_servo_as_timeouts_or_bad_replies(rig):
     from worm_driver.virtual import Faults
-    driver, vbus = rig(vbus_kwargs={'faults': Faults(corrupt=1.0, missing={3})})
+    # min_timeout = timeout: a slow host must not turn a corrupt reply into a timeout here
+    driver, vbus = rig(vbus_kwargs={'faults': Faults(corrupt=1.0, missing={3})}, min_timeout=0.02)
     driver.update()  # every reply corrupt, servo 3 silent; retries=1: two attempts a read
     for s in driver.statuses():
         assert s.failures > 0 and s.timeouts + s.bad_replies == 2 * s.failures, s

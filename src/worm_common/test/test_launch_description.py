@@ -167,7 +167,7 @@ def test_find_pkg_share_and_env_substitutions_use_the_context() -> None:
             'args: "$(env MISSING fallback) $(optenv MISSING)"}\n')
     node = parse_launch(text, {}, context=ctx).nodes[0]
     assert node.parameters == (ParamFileArg('/share/worm_sim/config/worm.yaml'),)
-    assert node.arguments == ('fallback',)
+    assert node.arguments == ('fallback', '')  # as launch: an empty substitution is an argument
 
 
 @pytest.mark.parametrize(('text', 'message'), [
@@ -208,3 +208,12 @@ def test_node_without_name_or_namespace_adds_only_ros_args_flag() -> None:
     assert NodeAction('p', 'x').node_argv() == ['--ros-args']
     assert NodeAction('p', 'x', arguments=('a',), ros_arguments=('--log-level', 'debug')
                       ).node_argv() == ['a', '--ros-args', '--log-level', 'debug', '--ros-args']
+
+
+def test_args_are_split_as_launch_splits_them_substituted_values_whole() -> None:
+    text = ('launch:\n- arg: {name: port, default: /tmp/a b}\n'
+            "- node: {pkg: p, exec: x, args: \"--link $(var port) --name=$(var port)x 'q r'\", "
+            'ros_args: "--log-level $(var port)"}\n')
+    node = parse_launch(text, {}).nodes[0]
+    assert node.arguments == ('--link', '/tmp/a b', '--name=/tmp/a bx', 'q r')
+    assert node.ros_arguments == ('--log-level', '/tmp/a b')

@@ -15,7 +15,6 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-import shlex
 from typing import Any
 
 import yaml
@@ -30,7 +29,7 @@ from worm_common.launch.actions import (
     render_parameter_value,
     ScalarValue,
 )
-from worm_common.launch.substitutions import substitute, SubstitutionContext
+from worm_common.launch.substitutions import split_command_line, substitute, SubstitutionContext
 from worm_common.names import validate_namespace, validate_node_name
 
 
@@ -197,11 +196,23 @@ def _node(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
     respawn = _opt(scope, body, 'respawn', 'node')
     state.nodes.append(NodeAction(
         pkg, executable, name, namespace, tuple(params), remaps,
-        tuple(shlex.split(_opt(scope, body, 'args', 'node') or '')),
-        tuple(shlex.split(_opt(scope, body, 'ros_args', 'node') or '')),
+        _command_line(scope, body, 'args'), _command_line(scope, body, 'ros_args'),
         _opt(scope, body, 'exec_name', 'node'), _opt(scope, body, 'output', 'node') or 'screen',
         respawn is not None and _truth(respawn, 'node respawn'),
         float(_opt(scope, body, 'respawn_delay', 'node') or 0.0), on_exit == 'shutdown'))
+
+
+def _command_line(scope: _Scope, body: Mapping[str, Any], key: str) -> tuple[str, ...]:
+    """``args`` / ``ros_args`` split as launch splits them (substituted values kept whole)."""
+    raw = body.get(key)
+    if raw is None:
+        return ()
+    if not isinstance(raw, (str, int, float)) or isinstance(raw, bool):
+        raise LaunchError(f'node {key!r} must be a string, got {raw!r}')
+    try:
+        return tuple(split_command_line(str(raw), scope.ctx))
+    except ValueError as err:  # shlex: an unclosed quote
+        raise LaunchError(f'node {key!r} {raw!r}: {err}') from err
 
 
 def _push_namespace(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:

@@ -13,13 +13,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 import re
+import shlex
 from typing import Union
 
 from worm_common.errors import LaunchError
 
 
 __all__ = ['Substitution', 'Template', 'SubstitutionContext', 'parse_template', 'evaluate',
-           'substitute', 'SUPPORTED']
+           'split_command_line', 'substitute', 'SUPPORTED']
 
 _IDENTIFIER = re.compile(r'[A-Za-z][A-Za-z0-9_-]*')
 SUPPORTED = ('var', 'env', 'optenv', 'find-pkg-share', 'find-pkg-prefix', 'dirname',
@@ -174,3 +175,37 @@ def evaluate(template: Template, ctx: SubstitutionContext) -> str:
 def substitute(text: str, ctx: SubstitutionContext) -> str:
     """Parse and evaluate ``text`` in one step."""
     return evaluate(parse_template(text), ctx)
+
+
+def split_command_line(text: str, ctx: SubstitutionContext) -> list[str]:
+    """
+    ``args`` / ``ros_args`` text as launch's ``ExecuteProcess._parse_cmdline`` splits it.
+
+    The literal text is split with shell rules; each substitution's value stays whole and joins
+    the text it touches (``--link $(var port)`` is two arguments whatever the port holds).
+    """
+    args: list[str] = []
+    current: list[str] = []
+
+    def flush() -> None:
+        if current:
+            args.append(''.join(current))
+            current.clear()
+    for part in parse_template(text):
+        if isinstance(part, Substitution):
+            current.append(evaluate((part,), ctx))
+            continue
+        tokens = shlex.split(part)
+        if not tokens:
+            flush()
+            continue
+        if part[0].isspace():
+            flush()
+        current.append(tokens[0])
+        for token in tokens[1:]:
+            flush()
+            current.append(token)
+        if part[-1].isspace():
+            flush()
+    flush()
+    return args

@@ -57,8 +57,8 @@ class Graph:
         self._nodes: list[NodeEntry] = []
         self._pubs = BuiltinDataReader(participant, BuiltinTopicDcpsPublication)
         self._subs = BuiltinDataReader(participant, BuiltinTopicDcpsSubscription)
-        self._pub_alive = ReadCondition(self._pubs, _ALIVE)
-        self._sub_alive = ReadCondition(self._subs, _ALIVE)
+        #: Alive endpoints by (kind, GUID), updated from what the built-in readers take.
+        self._endpoints: dict[tuple[str, Any], tuple[str, str, str, Any]] = {}
         info_cls = message_class(_INFO_TYPE)
         profile = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         topic = Topic(participant, 'ros_discovery_info', info_cls)
@@ -102,14 +102,20 @@ class Graph:
     # Queries -------------------------------------------------------------------------------
     def endpoints(self) -> list[tuple[str, str, str, Any]]:
         """Alive endpoints as (kind 'pub'|'sub', DDS topic name, DDS type name, sample)."""
-        out = []
-        for kind, reader, cond in (('pub', self._pubs, self._pub_alive),
-                                   ('sub', self._subs, self._sub_alive)):
-            for sample in reader.read(N=100000, condition=cond):
+        with self._lock:
+            self._take_discovery()
+            return list(self._endpoints.values())
+
+    def _take_discovery(self) -> None:
+        """Fold new discovery samples into the cache: only what changed is converted."""
+        for kind, reader in (('pub', self._pubs), ('sub', self._subs)):
+            for sample in reader.take(N=100000):
+                key = (kind, sample.key)
                 name = getattr(sample, 'topic_name', None)
-                if name is not None:
-                    out.append((kind, name, sample.type_name, sample))
-        return out
+                if sample.sample_info.instance_state == InstanceState.Alive and name is not None:
+                    self._endpoints[key] = (kind, name, sample.type_name, sample)
+                else:
+                    self._endpoints.pop(key, None)
 
     def topic_names_and_types(self) -> list[tuple[str, list[str]]]:
         """ROS topics (``rt`` names) with their ROS type names, sorted, as rclpy returns them."""

@@ -78,17 +78,19 @@ def estimate_lag(times: np.ndarray, twin: np.ndarray, measured: np.ndarray,
     if step <= 0:
         return 0.0
     n = int(max_lag / step)
+    taus = np.arange(-n, n + 1) * step
+    at = times[None, :] - taus[:, None]                        # lags × samples
+    shifted = np.stack([np.interp(at, times, twin[:, j]) for j in range(twin.shape[1])], axis=2)
+    valid = (at >= times[0]) & (at <= times[-1])
+    counts = valid.sum(axis=1)
+    sq = np.where(valid[:, :, None], (measured[None, :, :] - shifted) ** 2, 0.0)
     best, best_cost = 0.0, math.inf
-    for k in range(-n, n + 1):
-        tau = k * step
-        shifted = np.column_stack([np.interp(times - tau, times, twin[:, j])
-                                   for j in range(twin.shape[1])])
-        valid = (times - tau >= times[0]) & (times - tau <= times[-1])
-        if valid.sum() < 2:
+    for tau, total, count in zip(taus, sq.sum(axis=(1, 2)), counts, strict=True):
+        if count < 2:
             continue
-        cost = float(np.mean((measured[valid] - shifted[valid]) ** 2))
+        cost = float(total) / (int(count) * twin.shape[1])
         if cost < best_cost - 1e-15:
-            best, best_cost = tau, cost
+            best, best_cost = float(tau), cost
     return best
 
 

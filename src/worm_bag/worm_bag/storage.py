@@ -43,6 +43,14 @@ import yaml
 
 __all__ = ['METADATA_VERSION', 'DurableWriter', 'StagedFile', 'STORAGES']
 
+#: libyaml's emitter where PyYAML has it: the same YAML, at a fraction of the pure-Python cost
+#: (the metadata is written on every flush).
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
+
+
+def _dump(data: dict[str, Any]) -> str:
+    return yaml.dump(data, Dumper=_DUMPER, sort_keys=False)
+
 #: rosbag2 metadata version written by ROS 2 Jazzy (rosbag2_storage/bag_metadata.hpp).
 METADATA_VERSION = 9
 #: Storage identifiers accepted by ``ros2 bag record --storage``.
@@ -277,7 +285,7 @@ class DurableWriter(Writer):
         """Make every message written so far durable and readable; then metadata.yaml."""
         storage = cast(Any, self.storage)
         info = self.info()
-        storage.flush(self.version, yaml.safe_dump(info, sort_keys=False).strip())
+        storage.flush(self.version, _dump(info).strip())
         self._write_metadata(info)
 
     def restore(self) -> None:
@@ -290,14 +298,14 @@ class DurableWriter(Writer):
         """Flush, close the storage and write the final metadata.yaml."""
         storage = cast(Any, self.storage)
         info = self.info()
-        storage.close(self.version, yaml.safe_dump(info, sort_keys=False).strip())
+        storage.close(self.version, _dump(info).strip())
         self.storage = None
         self._write_metadata(info)
 
     def _write_metadata(self, info: dict[str, Any]) -> None:
         tmp = self.metapath.with_suffix('.yaml.tmp')
         with tmp.open('w', encoding='utf-8') as out:
-            yaml.safe_dump({'rosbag2_bagfile_information': info}, out, sort_keys=False)
+            out.write(_dump({'rosbag2_bagfile_information': info}))
             if self.fsync:
                 out.flush()
                 os.fsync(out.fileno())

@@ -25,7 +25,7 @@ setup(
         _share('config', '*.yaml'),
     ],
     package_data={package_name: ['py.typed']},
-    install_requires=['worm_common', 'numpy>=1.26,<3', 'matplotlib>=3.6,<4'],
+    install_requires=['worm_common', 'numpy>=1.26,<3', 'scipy>=1.10,<2', 'matplotlib>=3.6,<4'],
     extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from worm_bag.errors import JointMismatchError, NotEnoughDataError
 from worm_bag.reader import ControllerSeries, GaitSeries, JointSeries, OdomSeries
@@ -233,6 +232,11 @@ class ControllerMetrics:
         return float(np.sqrt(np.nanmean(self.error ** 2)))
 
 
+def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
+    """∫ y dt by the trapezoid rule (numpy < 2 has no ``trapezoid``; scipy costs a verb 0.7 s)."""
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if y.size > 1 else 0.0
+
+
 def controller_metrics(series: ControllerSeries) -> ControllerMetrics:
     """RMS, max, IAE = ∫|e|dt (trapezoid) and final |e| of ``series``."""
     if series.t.size < 2:
@@ -240,7 +244,7 @@ def controller_metrics(series: ControllerSeries) -> ControllerMetrics:
     err = np.where(np.isfinite(series.error), series.error, series.desired - series.measured)
     abs_e = np.abs(err)
     tail = max(1, series.t.size // 10)
-    iae = np.array([trapezoid(np.nan_to_num(abs_e[:, j]), series.t)
+    iae = np.array([_trapezoid(np.nan_to_num(abs_e[:, j]), series.t)
                     for j in range(err.shape[1])])
     return ControllerMetrics(
         series.law, series.names, series.t, series.desired, series.measured, err,

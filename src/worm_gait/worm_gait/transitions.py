@@ -27,8 +27,6 @@ from enum import IntEnum
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize
 
 from worm_gait.trajectory import Piecewise, Profile, Segment
 
@@ -93,6 +91,7 @@ def footprint_path(q0: Sequence[float], q1: Sequence[float], pitch: float,
                           'different footprints')
     bounds = [(min(lo + _LIMIT_MARGIN, x, y), max(hi - _LIMIT_MARGIN, x, y))
               for (lo, hi), x, y in zip(limits, a, b, strict=True)]
+    from scipy.optimize import minimize  # here: importing scipy costs a node ~0.5 s at start
     s = np.linspace(0.0, 1.0, samples)
     path = [a]
     for sk in s[1:-1]:
@@ -144,6 +143,7 @@ def shift_phase(q0: Sequence[float], q1: Sequence[float], duration: float, pitch
     path = footprint_path(q0, q1, pitch, limits)
     if not path.success:
         return path.reason
+    from scipy.interpolate import CubicSpline
     spline = CubicSpline(path.s, path.q, axis=0)
     u = np.linspace(0.0, 1.0, pieces + 1)
     sig, dsig, ddsig = _timing(profile, u)

@@ -16,7 +16,7 @@ launch:
 - arg: {name: stop_distance, default: '0.0', description: 'start-up gait: halt below this range [m]; 0 = off (a gait/command carries its own)'}
 - arg: {name: gui, default: 'false', description: 'open the PyBullet window'}
 - arg: {name: physics_rate, default: '500.0', description: 'twin physics rate [Hz] (docs/sim.md)'}
-- arg: {name: solver_iterations, default: '100', description: 'twin solver iterations'}
+- arg: {name: solver_iterations, default: '50', description: 'twin solver iterations'}
 - arg: {name: record, default: 'false', description: 'record every topic into a bag'}
 - arg: {name: bag, default: '', description: 'bag directory (default rosbag2_<date>)'}
 - node:

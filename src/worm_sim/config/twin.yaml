@@ -10,8 +10,9 @@
     friction: kinetic           # kinetic | static: which mu of a preset the ground gets
     scene: ''                   # obstacles: a .yaml path or inline YAML; '' for none, e.g.
     # scene: "{obstacles: [{name: box, size: [0.02, 0.4, 0.2], position: [0.31, 0.0, 0.1]}]}"
-    physics_rate: 1000.0        # [Hz], 60..20000 (convergence study in docs/sim.md)
-    solver_iterations: 200      # 1..1000
+    physics_rate: 500.0         # [Hz], 60..20000 (real time on 2 cores: docs/sim.md)
+    solver_iterations: 50       # 1..1000
+    solver_residual_threshold: 0.0001  # the solver stops below it, (0, 0.01]
     gui: false                  # true opens the PyBullet GUI (needs a display)
     servo_time_constant: 0.02   # servo position response [s]
     servo_delay: 0.0            # command-to-setpoint latency [s], 0..1 (worm bag calibrate)

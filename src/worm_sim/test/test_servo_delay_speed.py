@@ -11,7 +11,8 @@ from worm_sim.twin import TwinCore
 from worm_sim.twin_params import build, PARAMETERS
 
 
-FAST = {'physics_rate': 500.0, 'solver_iterations': 50}
+#: A cheap solver, converged (residual 1e-7) so that a held joint stays within 1e-4 rad.
+FAST = {'physics_rate': 500.0, 'solver_iterations': 50, 'solver_residual_threshold': 1e-7}
 SMALL = 0.05  # rad: the τ = 20 ms response stays below the rated speed
 
 

@@ -17,7 +17,7 @@ from worm_sim.errors import SceneError, SimConfigError
 from worm_sim.scene import ground_mu, Scene
 from worm_sim.sensor import RangeSensorConfig
 from worm_sim.servo import ServoConfig
-from worm_sim.world import PhysicsConfig
+from worm_sim.world import PhysicsConfig, REAL_TIME_PHYSICS
 
 
 __all__ = ['ControlKind', 'TwinConfig', 'TwinMode']
@@ -56,8 +56,9 @@ class TwinConfig:
     surface: str | float = 'wood'
     friction: str = 'kinetic'
     scene: Scene = field(default_factory=Scene)
-    physics_rate: float = PhysicsConfig.rate
-    solver_iterations: int = PhysicsConfig.solver_iterations
+    physics_rate: float = REAL_TIME_PHYSICS.rate
+    solver_iterations: int = REAL_TIME_PHYSICS.solver_iterations
+    solver_residual_threshold: float = REAL_TIME_PHYSICS.solver_residual_threshold
     gui: bool = False
     sensor: RangeSensorConfig = field(default_factory=RangeSensorConfig)
     servo_time_constant: float = 0.02
@@ -98,7 +99,8 @@ class TwinConfig:
     def physics(self) -> PhysicsConfig:
         """The world's solver settings."""
         return PhysicsConfig(rate=self.physics_rate, solver_iterations=self.solver_iterations,
-                             gui=self.gui)
+                             gui=self.gui,
+                             solver_residual_threshold=self.solver_residual_threshold)
 
     @property
     def servo(self) -> ServoConfig:

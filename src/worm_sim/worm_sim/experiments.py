@@ -105,22 +105,25 @@ class ConvergenceRow:
     rate: float
     iterations: int
     displacement: dict[str, float]
+    #: CPU seconds per physics step of this process, over the whole gait runs.
     step_cost: float
+    residual: float = PhysicsConfig.solver_residual_threshold
 
 
-def convergence_study(settings: list[tuple[float, int]], surfaces: tuple[str, ...] = (
+def convergence_study(settings: list[tuple[float, int, float]], surfaces: tuple[str, ...] = (
         'wood', 'smooth_fabric'), step: float = 0.02, cycles: int = 2) -> list[ConvergenceRow]:
-    """Run the gait at every (rate, iterations) on ``surfaces``; cost is wall time per step."""
+    """Run the gait at every (rate, iterations, residual threshold) on ``surfaces``."""
     rows = []
-    for rate, iters in settings:
-        physics = PhysicsConfig(rate=rate, solver_iterations=iters)
+    for rate, iters, residual in settings:
+        physics = PhysicsConfig(rate=rate, solver_iterations=iters,
+                                solver_residual_threshold=residual)
         out, cost = {}, 0.0
         for name in surfaces:
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             run = run_gait(step, name, cycles, physics=physics)
-            cost += (time.perf_counter() - t0) / (cycles * 3.0 * rate + 0.2 * rate)
+            cost += (time.process_time() - t0) / (cycles * 3.0 * rate + 0.2 * rate)
             out[name] = run.mean_head
-        rows.append(ConvergenceRow(rate, iters, out, cost / len(surfaces)))
+        rows.append(ConvergenceRow(rate, iters, out, cost / len(surfaces), residual))
     return rows
 
 

@@ -82,6 +82,8 @@ _CORE = [
               '({obstacles: [...], walls: [...]}); empty for none'),
     ParamSpec('physics_rate', _T.physics_rate, 'physics steps per second [Hz], 60..20000'),
     ParamSpec('solver_iterations', _T.solver_iterations, 'PyBullet solver iterations, 1..1000'),
+    ParamSpec('solver_residual_threshold', _T.solver_residual_threshold,
+              'PyBullet solver residual threshold: it stops iterating below it, (0, 0.01]'),
     ParamSpec('gui', _T.gui, 'open the PyBullet GUI (needs a display); false: headless DIRECT'),
     ParamSpec('servo_time_constant', _T.servo_time_constant, 'servo response time constant [s]'),
     ParamSpec('servo_delay', _T.servo_delay, 'latency from a position command to the servo '

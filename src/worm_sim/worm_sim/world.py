@@ -26,7 +26,8 @@ from worm_sim.servo import ServoConfig, ServoDriver
 from worm_sim.urdf import RANGE_LINK, robot_urdf
 
 
-__all__ = ['ContactState', 'PhysicsConfig', 'World', 'quat_mul', 'quat_rotate']
+__all__ = ['ContactState', 'PhysicsConfig', 'REAL_TIME_PHYSICS', 'World', 'quat_mul',
+           'quat_rotate']
 
 
 def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
@@ -57,6 +58,8 @@ class PhysicsConfig:
     robot_friction: float = 1.0
     #: Collisions between non-adjacent links.
     self_collision: bool = True
+    #: The solver stops iterating once its residual is below this (PyBullet's default 1e-7).
+    solver_residual_threshold: float = 1e-7
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.rate) and 60.0 <= self.rate <= 20000.0):
@@ -65,11 +68,21 @@ class PhysicsConfig:
             raise SimConfigError(f'solver_iterations {self.solver_iterations} must be 1..1000')
         if not (math.isfinite(self.robot_friction) and self.robot_friction > 0):
             raise SimConfigError(f'robot_friction {self.robot_friction} must be > 0')
+        if not (math.isfinite(self.solver_residual_threshold)
+                and 0 < self.solver_residual_threshold <= 1e-2):
+            raise SimConfigError(f'solver_residual_threshold {self.solver_residual_threshold} '
+                                 'must be in (0, 0.01]')
 
     @property
     def dt(self) -> float:
         """Physics step [s]."""
         return 1.0 / self.rate
+
+
+#: The twin node's solver: what keeps real time beside the rest of the stack on two cores
+#: (about 1/3 of the default's CPU lying flat; the convergence study in docs/sim.md). The
+#: offline experiments (Tables 6.1 and 6.2) keep the converged default above.
+REAL_TIME_PHYSICS = PhysicsConfig(rate=500.0, solver_iterations=50, solver_residual_threshold=1e-4)
 
 
 @dataclass(frozen=True)
@@ -106,7 +119,8 @@ class World:
         c.setGravity(0.0, 0.0, -self.robot.gravity)
         c.setPhysicsEngineParameter(fixedTimeStep=ph.dt, numSolverIterations=ph.solver_iterations,
                                     numSubSteps=0, enableConeFriction=1,
-                                    deterministicOverlappingPairs=1)
+                                    deterministicOverlappingPairs=1,
+                                    solverResidualThreshold=ph.solver_residual_threshold)
         self.ground = self._make_ground()
         urdf = Path(self._tmp.name) / 'worm.urdf'
         urdf.write_text(robot_urdf(self.robot), encoding='utf-8')

@@ -30,8 +30,13 @@ if TYPE_CHECKING:
 
 __all__ = ['register']
 
-CONVERGENCE_GRID = [(240, 50), (240, 100), (240, 200), (500, 100), (500, 200), (1000, 50),
-                    (1000, 100), (1000, 200), (2000, 200), (2000, 400), (4000, 400)]
+#: (rate [Hz], iterations, residual threshold): PyBullet's default threshold 1e-7, then the
+#: looser thresholds that let the solver stop early once converged.
+CONVERGENCE_GRID = [(r, i, 1e-7) for r, i in (
+    (240, 50), (240, 100), (240, 200), (500, 100), (500, 200), (1000, 50), (1000, 100),
+    (1000, 200), (2000, 200), (2000, 400), (4000, 400))] + [
+    (500, 100, 1e-5), (500, 100, 1e-4), (1000, 100, 1e-5), (1000, 200, 1e-6),
+    (1000, 200, 1e-5), (1000, 200, 1e-4)]
 
 
 def _physics(args: argparse.Namespace) -> PhysicsConfig:
@@ -39,7 +44,9 @@ def _physics(args: argparse.Namespace) -> PhysicsConfig:
     default = PhysicsConfig()
     return PhysicsConfig(rate=default.rate if args.rate is None else args.rate,
                          solver_iterations=(default.solver_iterations if args.iterations is None
-                                            else args.iterations))
+                                            else args.iterations),
+                         solver_residual_threshold=(default.solver_residual_threshold
+                                                    if args.residual is None else args.residual))
 
 
 def _dump(rows: list[Any], extra: dict[str, Any] | None = None) -> None:
@@ -109,10 +116,10 @@ def _convergence(args: argparse.Namespace) -> int:
     if args.json:
         _dump(rows)
         return 0
-    print('rate  iterations  wood [cm]  smooth fabric [cm]  µs/step')
+    print('rate  iterations  residual  wood [cm]  smooth fabric [cm]  CPU µs/step')
     for r in rows:
         d = r.displacement
-        print(f'{r.rate:5.0f} {r.iterations:5d} {d["wood"] * 100:10.3f} '
+        print(f'{r.rate:5.0f} {r.iterations:5d} {r.residual:9.0e} {d["wood"] * 100:10.3f} '
               f'{d["smooth_fabric"] * 100:12.3f} {r.step_cost * 1e6:12.0f}')
     return 0
 
@@ -131,6 +138,8 @@ def _run_options(p: argparse.ArgumentParser, cycles: int) -> None:
                    help='physics rate [Hz] (default: PhysicsConfig, 1 kHz)')
     p.add_argument('--iterations', type=int, default=None,
                    help='solver iterations (default: PhysicsConfig, 200)')
+    p.add_argument('--residual', type=float, default=None,
+                   help='solver residual threshold (default: PhysicsConfig)')
     p.add_argument('--json', action='store_true', help='print JSON')
 
 

@@ -128,6 +128,21 @@ def test_twin_mode_reports_an_offset_hardware_joint_and_warns(procs: ProcessGrou
     assert 'twin diverges' in status(diag, 'divergence')['message']
     assert wait_record(p, 'twin/odom')['frame_id'] == 'odom'
     wait_record(p, 'range')
+    paced = wait_record(p, 'twin/divergence', lambda r: r['real_time_factor'] > 0.99)
+    assert paced['keeping_time'] and paced['dropped'] == 0.0
+
+
+def test_a_twin_behind_real_time_says_so_on_divergence_and_diagnostics(
+        procs: ProcessGroup) -> None:
+    # 20 kHz x 1000 iterations is far more physics than one core runs in real time.
+    twin(procs, 'mode:=twin', 'physics_rate:=20000.0', 'solver_iterations:=1000')
+    p = probe(procs, f'command:={POSE}', f'hardware:={POSE}')
+    div = wait_record(p, 'twin/divergence', lambda r: not r['keeping_time'], timeout=30)
+    assert div['real_time_factor'] < 0.99 and div['dropped'] > 0.0
+    diag = wait_record(p, '/diagnostics', lambda r: 'behind real time' in (
+        status(r, 'divergence') or {}).get('message', ''), timeout=30)
+    assert status(diag, 'divergence')['level'] == 1
+    assert 'falling behind real time' in status(diag, 'simulation')['message']
 
 
 def test_commands_naming_an_unknown_joint_are_refused_and_reported(
@@ -268,3 +283,28 @@ def test_bad_parameters_are_refused_naming_the_value(values: dict[str, Any], mat
 def test_surface_accepts_a_number_as_text_and_scene_inline_yaml() -> None:
     _, config, _ = build({'surface': '0.35', 'scene': '{walls: [{x: 0.5}]}'})
     assert config.surface == 0.35 and config.scene.obstacles[0].name == 'wall_0'
+
+
+def test_real_time_factor_is_taken_between_ticks_so_the_window_phase_does_not_enter() -> None:
+    wall = iter([0.0, 0.0, 1.0075, 2.0031])   # construction, first tick, two windows
+    loop = TickLoop(500.0, 100.0, wall=lambda: next(wall), cpu=lambda: 0.0)
+    now = 100.0
+    for k in range(201):                      # ticks every 10 ms, 2 ms late at random
+        t = now + 0.01 * k + (0.002 if k % 7 == 3 else 0.0)
+        loop.done(loop.steps_due(t), 0.001)
+        if k == 100:
+            first = loop.window()
+    second = loop.window()
+    assert first.real_time_factor == pytest.approx(1.0, abs=0.003)
+    assert second.real_time_factor == pytest.approx(1.0, abs=0.003)
+
+
+def test_a_window_with_dropped_time_or_no_tick_has_a_real_time_factor_below_one() -> None:
+    wall = iter([0.0, 0.0, 1.0, 2.0])
+    loop = TickLoop(500.0, 100.0, max_catch_up=0.1, wall=lambda: next(wall), cpu=lambda: 0.0)
+    loop.done(loop.steps_due(0.0), 0.0)
+    loop.done(loop.steps_due(0.5), 0.4)       # two stalls of 0.5 s: 0.4 s dropped in each
+    loop.done(loop.steps_due(1.0), 0.0)
+    stats = loop.window()
+    assert stats.dropped == pytest.approx(0.8) and stats.real_time_factor == pytest.approx(0.2)
+    assert loop.window().real_time_factor == 0.0          # no tick at all in this window

@@ -94,7 +94,10 @@ class SimProbe(ros.Node):
     def on_divergence(self, topic, msg) -> None:
         self.emit(topic, {'name': list(msg.name), 'error': list(msg.error),
                           'rms': list(msg.rms), 'rms_total': msg.rms_total,
-                          'max_total': msg.max_total, 'lag': msg.lag, 'window': msg.window}, True)
+                          'max_total': msg.max_total, 'lag': msg.lag, 'window': msg.window,
+                          'keeping_time': msg.keeping_time,
+                          'real_time_factor': msg.real_time_factor, 'dropped': msg.dropped},
+                  True)
 
     def on_tf(self, topic, msg) -> None:
         for t in msg.transforms:

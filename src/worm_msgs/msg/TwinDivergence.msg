@@ -17,3 +17,11 @@ float64 max_total
 float64 lag
 # Length of the window the statistics cover [s].
 float64 window
+# The twin's own pace over its last diagnostics window: false when it fell behind real time
+# (real-time factor below 0.99, or time dropped). A twin that is behind predicts a slower robot
+# than the one measured: the statistics above then do not compare the robot with its twin.
+bool keeping_time
+# Real-time factor of the twin's physics over its last diagnostics window.
+float64 real_time_factor
+# Simulated time the twin has dropped since it started, to stay with the clock [s].
+float64 dropped

@@ -11,6 +11,10 @@ Pure (no ROS imports); the wall and CPU clocks are injected. The node calls
   back re-anchors the origin; a tick that takes longer than the publish period is an overrun.
 - as fast as possible: every tick runs one publish period of physics steps (no overruns).
 
+A window's real-time factor is the physics time run over the clock time between the ticks that
+bound it (real time) or over the wall time (as fast as possible). In real time it is 1 unless
+time was dropped: where the diagnostics timer happens to fall between two ticks does not enter.
+
 :func:`loop_health` is the diagnostic rule (level, message, key/values).
 """
 
@@ -25,7 +29,10 @@ from worm_sim.divergence import DiagnosticLevel
 from worm_sim.errors import SimConfigError
 
 
-__all__ = ['LoopStats', 'TickLoop', 'loop_health']
+__all__ = ['MIN_REAL_TIME_FACTOR', 'LoopStats', 'Pace', 'TickLoop', 'loop_health', 'pace']
+
+#: Below this real-time factor over a window, the twin is behind real time.
+MIN_REAL_TIME_FACTOR = 0.99
 
 
 @dataclass(frozen=True)
@@ -43,6 +50,22 @@ class LoopStats:
     dropped_total: float
     tick_mean: float
     tick_max: float
+
+
+@dataclass(frozen=True)
+class Pace:
+    """Whether the twin keeps real time, as ``twin/divergence`` carries it."""
+
+    keeping_time: bool = True
+    real_time_factor: float = 1.0
+    dropped: float = 0.0
+
+
+def pace(stats: LoopStats, real_time: bool) -> Pace:
+    """The pace over one window: behind if time was dropped or the factor fell below 0.99."""
+    keeping = (not real_time or (stats.dropped == 0.0
+                                 and stats.real_time_factor >= MIN_REAL_TIME_FACTOR))
+    return Pace(keeping, stats.real_time_factor, stats.dropped_total)
 
 
 class TickLoop:
@@ -67,6 +90,9 @@ class TickLoop:
         self.clock_jumps = 0
         self._mark = (self._wall(), self._cpu(), 0, 0, 0.0)
         self._costs: list[float] = []
+        #: Clock time of the latest tick, and of the latest tick before the window began.
+        self._now: float | None = None
+        self._mark_now: float | None = None
 
     def retime(self, publish_rate: float, max_catch_up: float) -> None:
         """New publish rate [Hz] and catch-up bound [s]; the schedule and counts carry on."""
@@ -84,13 +110,14 @@ class TickLoop:
     def steps_due(self, now: float) -> int:
         """Physics steps to run at clock time ``now`` [s] (0 before the first due step)."""
         if self._origin is None:
-            self._origin = now
+            self._origin = self._mark_now = now
             self._mark = (self._wall(), self._cpu(), 0, 0, 0.0)   # the first window starts here
+        self._now = now
         if not self.real_time:
             return max(1, round(self.period * self.rate))
         due = math.floor((now - self._origin) * self.rate + 1e-6) - self.steps
         if due < 0:
-            self._origin = now - self.steps / self.rate
+            self._origin = self._mark_now = now - self.steps / self.rate
             self.clock_jumps += 1
             return 0
         if due > self.catch_up:
@@ -113,16 +140,20 @@ class TickLoop:
         wall0, cpu0, steps0, overruns0, dropped0 = self._mark
         span = wall - wall0
         sim = (self.steps - steps0) / self.rate
+        clock = span
+        if self.real_time and self._now is not None and self._mark_now is not None:
+            clock = self._now - self._mark_now
         costs = self._costs or [0.0]
         stats = LoopStats(
             sim_time=self.sim_time, wall=span,
-            real_time_factor=sim / span if span > 0 else 0.0,
+            real_time_factor=sim / clock if clock > 0 and self._costs else 0.0,
             cpu_fraction=(cpu - cpu0) / span if span > 0 else 0.0,
             ticks=len(self._costs), overruns=self.overruns - overruns0,
             overruns_total=self.overruns, dropped=self.dropped - dropped0,
             dropped_total=self.dropped, tick_mean=sum(costs) / len(costs),
             tick_max=max(costs))
         self._mark = (wall, cpu, self.steps, self.overruns, self.dropped)
+        self._mark_now = self._now
         self._costs = []
         return stats
 
@@ -147,7 +178,7 @@ def loop_health(stats: LoopStats, real_time: bool, refused: int = 0, last_refusa
     rtf = f'real-time factor {stats.real_time_factor:.2f}'
     if error:
         return DiagnosticLevel.ERROR, error, values
-    if real_time and stats.dropped > 0:
+    if real_time and not pace(stats, real_time).keeping_time:
         return (DiagnosticLevel.WARN,
                 f'falling behind real time: {rtf}, {stats.dropped:.3f} s dropped', values)
     if refused:

@@ -19,6 +19,7 @@ from worm_sim.divergence import DivergenceReport
 from worm_sim.errors import CommandError
 from worm_sim.sensor import RangeReading
 from worm_sim.twin import JointStateOut, Odometry
+from worm_sim.twin_loop import Pace
 
 
 __all__ = ['BASE_FRAME', 'ODOM_FRAME', 'RANGE_FRAME', 'clock_msg', 'diagnostic_array',
@@ -110,13 +111,15 @@ def tf_msg(odom: Odometry, stamp: Any, frame_id: str = ODOM_FRAME,
 
 
 def divergence_msg(names: Sequence[str], report: DivergenceReport, window: float,
-                   stamp: Any) -> Any:
+                   stamp: Any, pace: Pace | None = None) -> Any:
     """worm_msgs/TwinDivergence; ``error`` is twin − hardware (the report's negated)."""
+    pace = pace or Pace()
     msg = _m().TwinDivergence(
         name=list(names), error=[-float(e) for e in report.error],
         rms=[float(v) for v in report.rms], max_abs=[float(v) for v in report.max_abs],
         rms_total=float(report.rms_all), max_total=float(report.max_all),
-        lag=float(report.lag), window=float(window))
+        lag=float(report.lag), window=float(window), keeping_time=pace.keeping_time,
+        real_time_factor=float(pace.real_time_factor), dropped=float(pace.dropped))
     msg.header.stamp = stamp
     return msg
 

@@ -25,7 +25,7 @@ from worm_sim.config import ControlKind, TwinMode
 from worm_sim.divergence import DiagnosticLevel, divergence_health
 from worm_sim.errors import CommandError, SimConfigError, SimError
 from worm_sim.twin import TwinCore, TwinOutput
-from worm_sim.twin_loop import loop_health, TickLoop
+from worm_sim.twin_loop import loop_health, Pace, pace, TickLoop
 from worm_sim.twin_msgs import (
     clock_msg,
     diagnostic_array,
@@ -66,6 +66,7 @@ class TwinNode(ros.Node):
         self._names = list(s.joint_names)
         self._refused, self._last_refusal, self._error = 0, '', ''
         self._last_report: Any = None
+        self._pace = Pace()
         self._make_io()
         self._tick_timer = self._make_tick_timer()
         self._diag_timer = self.create_timer(1.0 / s.diagnostics_rate, self._publish_diagnostics,
@@ -78,7 +79,8 @@ class TwinNode(ros.Node):
         pace = 'real time' if s.real_time else 'as fast as possible, publishing /clock'
         return (f'twin up: mode {c.mode.value}, control {c.control.value}, surface {c.surface} '
                 f'(ground mu {w.ground_mu:g}), {len(c.scene.obstacles)} obstacle(s), physics '
-                f'{c.physics_rate:g} Hz x {c.solver_iterations} iterations, publish '
+                f'{c.physics_rate:g} Hz x {c.solver_iterations} iterations (residual '
+                f'{c.solver_residual_threshold:g}), publish '
                 f'{s.publish_rate:g} Hz, {pace}')
 
     def _make_io(self) -> None:
@@ -205,25 +207,28 @@ class TwinNode(ros.Node):
                 and report is not self._last_report:
             self._last_report = report
             self._divergence_pub.publish(divergence_msg(
-                self._names, report, self._core.config.divergence_window, stamp))
+                self._names, report, self._core.config.divergence_window, stamp, self._pace))
 
     def _divergence_status(self) -> tuple[int, str, str, dict[str, str]]:
         c, core = self._core.config, self._core
         report = core.divergence.report()
         age = core.time - report.stamp
+        level, text, values = divergence_health(report.rms_all, report.max_all,
+                                                c.divergence_threshold, report.samples)
         if report.samples and age > c.divergence_window:
             level, text = DiagnosticLevel.STALE, f'no measured joint_states for {age:.1f} s'
-            _, _, values = divergence_health(report.rms_all, report.max_all,
-                                             c.divergence_threshold, report.samples)
-        else:
-            level, text, values = divergence_health(report.rms_all, report.max_all,
-                                                    c.divergence_threshold, report.samples)
+        elif not self._pace.keeping_time:
+            level, text = DiagnosticLevel.WARN, ('the twin is behind real time (real-time factor '
+                                                 f'{self._pace.real_time_factor:.2f}): no valid '
+                                                 'comparison')
         values = {**values, 'lag_s': f'{report.lag:.3f}', 'window_s': f'{c.divergence_window:g}'}
         return int(level), f'{self.get_name()}: divergence', text, values
 
     def _publish_diagnostics(self) -> None:
         c, s = self._core.config, self._settings
-        level, text, values = loop_health(self._loop.window(), s.real_time, self._refused,
+        stats = self._loop.window()
+        self._pace = pace(stats, s.real_time)
+        level, text, values = loop_health(stats, s.real_time, self._refused,
                                           self._last_refusal, self._error)
         values = {'mode': c.mode.value, 'physics_rate_hz': f'{c.physics_rate:g}',
                   'solver_iterations': str(c.solver_iterations), **values}

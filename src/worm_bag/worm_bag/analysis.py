@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from worm_bag.compare import compare_joints, controller_metrics, displacement_per_cycle
 from worm_bag.errors import NotEnoughDataError
+from worm_bag.loop_health import DIAGNOSTICS, twin_loop
 from worm_bag.reader import (
     controller_series,
     CONTROLLER_STATE,
@@ -49,7 +50,7 @@ def build_report(bag_a: str, bag_b: str | None = None,
     starts at 0 (the runs were recorded at different times).
     """
     a_topic, b_topic = options.topics(bag_b is not None)
-    extra = {options.odom, options.gait_status, options.controller_state}
+    extra = {options.odom, options.gait_status, options.controller_state, DIAGNOSTICS}
     data_a = read_bag(bag_a, {a_topic, *extra} | ({b_topic} if bag_b is None else set()))
     data_b = read_bag(bag_b, {b_topic, *extra}) if bag_b is not None else data_a
     series_a = joint_series(data_a, a_topic)
@@ -81,5 +82,7 @@ def build_report(bag_a: str, bag_b: str | None = None,
         else:
             notes.append(f'{data.path}: no {options.controller_state} [{CONTROLLER_STATE}]: '
                          'no tracking metrics')
+    twin = {label: loop for label, data in runs.items()
+            if (loop := twin_loop(data)) is not None}
     bags = (bag_a,) if bag_b is None else (bag_a, bag_b)
-    return Report(bags, a_topic, b_topic, joints, displacement, controllers, tuple(notes))
+    return Report(bags, a_topic, b_topic, joints, displacement, controllers, tuple(notes), twin)

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from worm_bag.compare import ControllerMetrics, Displacement, JointComparison
+from worm_bag.loop_health import TwinLoop
 
 
 __all__ = ['Report', 'to_dict', 'to_markdown']
@@ -27,6 +28,16 @@ class Report:
     #: Controller tracking per bag label.
     controllers: dict[str, list[ControllerMetrics]] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    #: The twin's loop health per bag label, where the bag holds its /diagnostics.
+    twin: dict[str, TwinLoop] = field(default_factory=dict)
+
+    @property
+    def twin_problem(self) -> str:
+        """'' if every twin in the bags kept real time, else what went wrong (first bag first)."""
+        for label, loop in self.twin.items():
+            if not loop.valid:
+                return f'{label}: {loop.problem()}' if len(self.twin) > 1 else loop.problem()
+        return ''
 
 
 def _num(x: float) -> float | None:
@@ -66,9 +77,22 @@ def _ctrl_dict(c: ControllerMetrics) -> dict[str, Any]:
                                     iae_rad_s=c.iae, final_abs_rad=c.final_abs)}
 
 
+def _twin_dict(loop: TwinLoop) -> dict[str, Any]:
+    return {'valid': loop.valid, 'real_time': loop.real_time, 'windows': loop.windows,
+            'real_time_factor_min': _num(loop.real_time_factor_min),
+            'real_time_factor_mean': _num(loop.real_time_factor_mean),
+            'dropped_s': _num(loop.dropped_s), 'tick_mean_ms': _num(loop.tick_mean_ms),
+            'cpu_percent_mean': _num(loop.cpu_percent_mean)}
+
+
 def to_dict(report: Report) -> dict[str, Any]:
     """JSON-ready mapping (SI units: rad, m, s; ``null`` for undefined numbers)."""
+    worst = next((v for v in report.twin.values() if not v.valid),
+                 next(iter(report.twin.values()), None))
     return {
+        'valid': not report.twin_problem, 'problem': report.twin_problem,
+        'twin': _twin_dict(worst) if worst is not None else None,
+        'twin_by_bag': {k: _twin_dict(v) for k, v in report.twin.items()},
         'bags': list(report.bags), 'a': report.topic_a, 'b': report.topic_b,
         'error_convention': 'b - a', 'lag_convention': 'a(t) = b(t - lag); lag > 0: a later',
         'joints': _joints_dict(report.joints) if report.joints else None,
@@ -127,7 +151,16 @@ def _md_ctrl(label: str, c: ControllerMetrics) -> list[str]:
 
 def to_markdown(report: Report) -> str:
     """The report for a terminal or a lab notebook (degrees, centimetres)."""
-    lines = ['# worm bag compare', '', 'Bags: ' + ', '.join(f'`{b}`' for b in report.bags), '']
+    lines = ['# worm bag compare', '']
+    if report.twin_problem:
+        lines += [f'**NOT VALID: {report.twin_problem}. This run does not compare the robot with '
+                  'its twin; give the twin a core of its own or a lighter physics setting '
+                  '(docs/bringup.md).**', '']
+    lines += ['Bags: ' + ', '.join(f'`{b}`' for b in report.bags), '']
+    for label, loop in report.twin.items():
+        lines += [f'Twin ({label}): real-time factor {loop.real_time_factor_min:.3f} at worst, '
+                  f'{loop.real_time_factor_mean:.3f} mean over {loop.windows} windows, '
+                  f'{loop.dropped_s:.3f} s dropped.', '']
     if report.joints is not None:
         lines += _md_joints(report.joints, report.topic_a, report.topic_b)
     for label, disp in report.displacement.items():

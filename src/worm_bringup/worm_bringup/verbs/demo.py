@@ -63,7 +63,7 @@ def _stop(proc: subprocess.Popen[bytes]) -> int:
     return proc.wait()
 
 
-def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes]) -> str:
+def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started: float) -> str:
     """Wait for the system, run the gait; '' on success, else what went wrong."""
     from worm_bringup.demo_node import DemoMonitor, GaitRequest, spin_until
     from worm_common import ros
@@ -71,16 +71,15 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes]) -> str:
     node = DemoMonitor('/worm', _say)
     alive = lambda: launch.poll() is None  # noqa: E731
     try:
-        t0 = time.monotonic()
         if not spin_until(node, node.system_up, args.timeout, alive):
             return f'the system did not come up in {args.timeout} s (joint states: {node.counts})'
         if not spin_until(node, node.recorder_ready, 30.0, alive):
             return 'the recorder never subscribed'
+        _say(f'system up in {time.monotonic() - started:.1f} s from the launch: bus on the '
+             'virtual LX-16A bus, twin, planner, controller, recorder')
         # A few idle statuses in the bag before the start: the first cycle is measured whole.
         seen = node.statuses_seen()
         spin_until(node, lambda: node.statuses_seen() >= seen + 3, 5.0, alive)
-        _say(f'system up in {time.monotonic() - t0:.1f} s: bus on the virtual LX-16A bus, twin, '
-             'planner, controller, recorder')
         gait = GaitRequest(args.step, args.phase_time, args.cycles)
         node.start(gait)
         _say(f'gait: {gait.cycles} cycles, step {gait.step_length * 100:g} cm, '
@@ -121,9 +120,10 @@ def run(args: argparse.Namespace) -> int:
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    started = time.monotonic()
     launch = _launch(args, out, env)
     try:
-        problem = _run_gait(args, launch)
+        problem = _run_gait(args, launch, started)
     except KeyboardInterrupt:
         problem = 'interrupted'
     finally:
@@ -133,5 +133,11 @@ def run(args: argparse.Namespace) -> int:
         _say(f'FAILED: {problem}; the last lines of {out / "launch.log"}:')
         print(''.join((out / 'launch.log').read_text(errors='replace').splitlines(True)[-30:]))
         return 1
-    _report(out)
+    report = _report(out)
+    if not report['valid']:
+        _say(f'FAILED: {report["problem"]}; the comparison above is not valid')
+        return 1
+    twin = report['twin'] or {}
+    _say(f'twin kept real time: real-time factor {twin.get("real_time_factor_min", 0):.3f} at '
+         f'worst, {twin.get("dropped_s", 0):.3f} s dropped')
     return 0

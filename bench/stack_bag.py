@@ -1,0 +1,48 @@
+"""
+Figures of bench/stack_cpu.py read from the demo's bag: topic rates and the twin's loop health.
+
+Rates count each topic's messages by the bag's receive time inside the gait (wall-clock
+interval given in seconds since the epoch); the twin's loop health is worm_bag's reading of its
+``/diagnostics`` windows over the whole run.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from rosbags.highlevel import AnyReader
+
+from worm_bag.loop_health import DIAGNOSTICS, twin_loop
+from worm_bag.reader import read_bag
+from worm_common.interfaces import typestore
+
+
+def topic_rates(bag: Path, t0: float, t1: float) -> dict[str, float]:
+    """Messages per second of every topic received in [t0, t1] (epoch seconds)."""
+    counts: Counter[str] = Counter()
+    lo, hi = int(t0 * 1e9), int(t1 * 1e9)
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        for conn, _, _ in reader.messages(start=lo, stop=hi):
+            counts[conn.topic] += 1
+    return {topic: n / (t1 - t0) for topic, n in sorted(counts.items())}
+
+
+def bag_figures(bag: Path, t0: float, t1: float) -> dict[str, Any]:
+    """Topic rates during the gait and the twin's loop health over the run."""
+    loop = twin_loop(read_bag(bag, {DIAGNOSTICS}))
+    windows = []
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic == DIAGNOSTICS]
+        for conn, _, raw in reader.messages(connections=conns):
+            for s in reader.deserialize(raw, conn.msgtype).status:
+                if s.name.endswith(': simulation'):
+                    v = {kv.key: kv.value for kv in s.values}
+                    windows.append({k: float(v[k]) for k in (
+                        'real_time_factor', 'dropped_s', 'tick_mean_ms', 'tick_max_ms',
+                        'cpu_percent') if k in v})
+    return {'rates_hz': topic_rates(bag, t0, t1),
+            'twin_loop': asdict(loop) if loop is not None else None,
+            'twin_windows': windows}

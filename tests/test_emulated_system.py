@@ -9,7 +9,10 @@ from pathlib import Path
 from rosbags.highlevel import AnyReader
 
 from tests.support import ProcessGroup
+from worm_bag.loop_health import DIAGNOSTICS, MIN_REAL_TIME_FACTOR, twin_loop
+from worm_bag.reader import read_bag
 from worm_common.interfaces import typestore
+from worm_sim.twin_params import NodeSettings
 
 
 #: Joint tracking error bound (RMS over all joints of twin vs hardware, and controller) [deg].
@@ -28,8 +31,16 @@ EXPECTED_TOPICS = {
 def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -> None:
     out = tmp_path / 'demo'
     demo = procs.worm('demo', 'demo', '--cycles', '2', '--out', str(out))
-    assert demo.wait(240) == 0, demo.output
+    code = demo.wait(240)
+    # The cause first: a twin that fell behind real time makes every figure below wrong.
+    loop = twin_loop(read_bag(out / 'bag', {DIAGNOSTICS}))
+    assert loop is not None and loop.windows >= 5, 'no twin loop diagnostics in the bag'
+    assert loop.dropped_s == 0.0, f'the twin dropped {loop.dropped_s} s of simulated time'
+    assert loop.real_time_factor_min >= MIN_REAL_TIME_FACTOR, (
+        f'twin real-time factor {loop.real_time_factor_min:.3f} in its worst window')
+    assert code == 0, demo.output
     report = json.loads((out / 'report.json').read_text())
+    assert report['valid'] and report['twin']['dropped_s'] == 0.0
 
     assert math.degrees(report['joints']['rms_total_rad']) < TRACKING_RMS_DEG
     controller = report['controllers']['a'][0]
@@ -44,6 +55,11 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
 
     with AnyReader([out / 'bag'], default_typestore=typestore()) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
+        twin = [c for c in reader.connections if c.topic == '/worm/twin/joint_states']
+        stamps = [t for _, t, _ in reader.messages(connections=twin)]
     missing = EXPECTED_TOPICS - {t for t, n in counts.items() if n > 0}
     assert not missing, f'topics missing from the bag: {sorted(missing)}'
+    # The twin published at its rate: over the whole run, at least 95 % of the samples due.
+    twin_rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
+    assert twin_rate >= 0.95 * NodeSettings().publish_rate, f'twin at {twin_rate:.1f} Hz'
     assert len(list((out / 'plots').glob('*.png'))) >= 4

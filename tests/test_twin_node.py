@@ -92,7 +92,7 @@ def test_sim_mode_follows_commands_reads_the_box_and_exits_zero_on_sigterm(
     tf = wait_record(p, '/tf')
     assert (tf['frame_id'], tf['child_frame_id']) == ('odom', 'base_link')
     diag = wait_record(p, '/diagnostics', lambda r: int(
-        status(r, 'simulation')['values']['ticks']) > 50)
+        status(r, 'simulation')['values']['ticks']) > 40)    # 50 Hz: a 1 s window's ticks
     sim = status(diag, 'simulation')
     assert sim['level'] == 0 and float(sim['values']['real_time_factor']) > 0.8
     assert not [r for r in p.lines if '"topic": "twin/' in r]

@@ -32,7 +32,7 @@
       noise: 0.0                # Gaussian sigma [m]
     joint_names: [joint_1, joint_2, joint_3, joint_4, joint_5]   # head end first
     real_time: true             # false: as fast as possible, publishing /clock
-    publish_rate: 100.0         # runtime; physics advance + publish rate [Hz]
+    publish_rate: 50.0          # runtime; physics advance + publish rate [Hz] (the bus: 50 Hz)
     diagnostics_rate: 1.0       # runtime; /diagnostics [Hz]
     max_catch_up: 0.1           # runtime; real time: largest backlog run in one tick [s]
     publish_tf: true            # odom -> base_link on /tf

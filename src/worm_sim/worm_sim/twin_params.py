@@ -35,7 +35,8 @@ class NodeSettings:
     #: True: paced to the node clock; False: as fast as possible, publishing /clock.
     real_time: bool = True
     #: Control/publish rate [Hz]: one timer tick advances the physics and publishes.
-    publish_rate: float = 100.0
+    #: The bus node reads the servos at 50 Hz: a twin publishing faster only costs CPU.
+    publish_rate: float = 50.0
     diagnostics_rate: float = 1.0
     #: Real time: a backlog beyond this [s] is dropped (counted) instead of run in one tick.
     max_catch_up: float = 0.1

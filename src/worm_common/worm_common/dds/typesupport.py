@@ -146,14 +146,42 @@ def _char_as_uint8(desc: Any) -> Any:
 
 @lru_cache(maxsize=1)
 def _hash_store() -> Typestore:
-    """The type store with ``char`` fields typed uint8, as rosidl hashes them."""
-    store = get_typestore(Stores.EMPTY)
-    store.register({name: (consts, [(f, _char_as_uint8(d)) for f, d in fields])
-                    for name, (consts, fields) in typestore().fielddefs.items()})
+    """The store hashes are computed in: ``char`` fields typed uint8, as rosidl hashes them.
+
+    It starts empty and takes each hashed type's closure on demand: registering all of Jazzy's
+    ~200 types generated as many classes, a third of a node's start-up.
+    """
+    return get_typestore(Stores.EMPTY)
+
+
+def _closure(name: str, fielddefs: dict[str, Any]) -> list[str]:
+    """``name`` and every message type its fields use, nested types included."""
+    seen, todo = [], [name]
+    while todo:
+        current = todo.pop()
+        if current in seen or current not in fielddefs:
+            continue
+        seen.append(current)
+        for _field_name, desc in fielddefs[current][1]:
+            kind, detail = desc
+            while kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+                kind, detail = detail[0]
+            if kind == Nodetype.NAME:
+                todo.append(detail)
+    return seen
+
+
+def _hash_store_with(name: str) -> Typestore:
+    store, source = _hash_store(), typestore().fielddefs
+    missing = [n for n in _closure(name, source) if n not in store.fielddefs]
+    if missing:
+        store.register({n: (source[n][0], [(f, _char_as_uint8(d)) for f, d in source[n][1]])
+                        for n in missing})
     return store
 
 
 @cache
 def type_hash(name: str) -> str:
     """RIHS01 type hash of ``name`` as rosidl computes it (rosbags hashes char differently)."""
-    return str(_hash_store().hash_rihs01(normalize_type_name(name)))
+    ros_name = normalize_type_name(name)
+    return str(_hash_store_with(ros_name).hash_rihs01(ros_name))

@@ -116,6 +116,10 @@ def _report(out: Path) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     """The main job."""
     out = Path(args.out or Path('out') / datetime.now().strftime('demo-%Y%m%d-%H%M%S')).resolve()
+    if (out / 'bag').exists():
+        print(f'worm demo: error: {out / "bag"} exists already (a previous run); choose another '
+              '--out', file=sys.stderr)
+        return 2
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

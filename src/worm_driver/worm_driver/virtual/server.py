@@ -218,7 +218,7 @@ class VirtualBus:
             self._schedule(self._wire_free, data)
         held = self._reader.buffered
         self._reader.feed(data)
-        frames, _ = self._reader.drain()
+        frames, _ = self._reader.drain(final=True)  # the host writes whole frames
         consumed = 0
         for frame in frames:
             consumed += len(frame.params) + 6
@@ -252,10 +252,11 @@ class VirtualBus:
                     targets.append(self._twin(servo))
                 for target in targets:
                     target.stalled = target.id in faults.stall
+                    target.limp_rate = faults.limp
                     reply = target.handle(frame, now)
                     if reply is not None and (not broadcast or frame.command is Command.ID_READ):
                         replies.append(reply)
-        if not replies:
+        if not replies or frame.command in faults.silent:
             return None
         out = replies[0]
         for other in replies[1:]:

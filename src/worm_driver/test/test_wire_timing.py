@@ -84,3 +84,17 @@ def test_a_poll_window_outside_0_to_1_s_is_refused(tmp_path, poll):
     from worm_driver.virtual import VirtualBus
     with pytest.raises(EmulatorError, match=f'poll {poll} s is outside 0..1 s'):
         VirtualBus(tmp_path / 'bus', poll=poll)
+
+
+@pytest.mark.parametrize(('poll', 'expected'), [(0.0, 0.004), (0.01, 0.004 - 0.0005)])
+def test_without_poll_the_server_waits_in_the_kernel_until_the_reply_is_due(tmp_path, poll,
+                                                                           expected):
+    from worm_driver.virtual import VirtualBus
+    clock = FrozenClock()
+    vbus = VirtualBus(tmp_path / 'bus', clock=clock, poll=poll)
+    vbus._pending.append((100.004, 0, b'reply'))      # a reply due in 4 ms
+    # The select() timeout: all the way to the deadline by default (no CPU spent polling);
+    # with poll, 0.5 ms short of it, then polling.
+    assert vbus._select_timeout() == pytest.approx(expected)
+    clock.set(100.0039)
+    assert vbus._select_timeout() == (pytest.approx(0.0001) if poll == 0.0 else 0.0)

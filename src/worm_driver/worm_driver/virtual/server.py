@@ -12,10 +12,11 @@ process, SIGUSR1 and SIGUSR2 do the same (see :func:`install_signal_handlers`).
 
 The wire model works on absolute times: one busy-until time for the half-duplex wire, a request's
 bytes starting when the server sees them or when the wire frees, whichever is later, so lateness
-never accumulates over back-to-back frames. A reply is written by sleeping until 0.5 ms before its
-time and polling for the rest (a few microseconds late instead of ~0.1 ms). With ``poll`` the
-server also polls for that long after each reply, so it sees the next request within ~10 µs
-instead of waking ~50 µs after it (and the host's write need not wake it); that costs CPU.
+never accumulates over back-to-back frames. By default the server waits in the kernel (select)
+until a reply is due: ~0.1 ms late on a loaded VM, and no CPU while it waits. With ``poll`` it
+trades CPU for timing: it sleeps until 0.5 ms before a reply's time and polls for the rest (a few
+microseconds late), and polls for ``poll`` s after each reply, so it sees the next request within
+~10 µs instead of waking ~50 µs after it (and the host's write need not wake it).
 """
 
 from __future__ import annotations
@@ -197,10 +198,13 @@ class VirtualBus:
             self._write_due()
 
     def _select_timeout(self) -> float:
-        """Sleep until shortly before the next write is due, then poll; poll after a reply."""
+        """Sleep until the next write is due; with ``poll``, until shortly before, then poll."""
         now = self.clock()
-        due = self._pending[0][0] - now if self._pending else 0.1 + _SPIN
-        return 0.0 if due <= _SPIN or now < self._poll_until else min(due - _SPIN, 0.1)
+        spin = _SPIN if self.poll > 0 else 0.0
+        due = self._pending[0][0] - now if self._pending else 0.1 + spin
+        if due <= spin or now < self._poll_until:
+            return 0.0
+        return min(due - spin, 0.1)
 
     def _receive(self, now: float) -> None:
         """Take the bytes the host wrote, seen at ``now``; schedule the replies."""

@@ -20,14 +20,26 @@ from worm_bag.reader import read_bag
 from worm_common.interfaces import typestore
 
 
+RUNNING = 1   # worm_msgs/GaitStatus.RUNNING
+
+
+def gait_window(bag: Path) -> tuple[int, int] | None:
+    """Receive times [ns] of the first and last gait/status RUNNING in the bag."""
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic == '/worm/gait/status']
+        running = [t for c, t, raw in reader.messages(connections=conns)
+                   if reader.deserialize(raw, c.msgtype).state == RUNNING]
+    return (running[0], running[-1]) if len(running) > 1 else None
+
+
 def topic_rates(bag: Path, t0: float, t1: float) -> dict[str, float]:
-    """Messages per second of every topic received in [t0, t1] (epoch seconds)."""
+    """Messages per second of every topic while the gait ran (else in [t0, t1], epoch s)."""
+    lo, hi = gait_window(bag) or (int(t0 * 1e9), int(t1 * 1e9))
     counts: Counter[str] = Counter()
-    lo, hi = int(t0 * 1e9), int(t1 * 1e9)
     with AnyReader([bag], default_typestore=typestore()) as reader:
         for conn, _, _ in reader.messages(start=lo, stop=hi):
             counts[conn.topic] += 1
-    return {topic: n / (t1 - t0) for topic, n in sorted(counts.items())}
+    return {topic: n / ((hi - lo) * 1e-9) for topic, n in sorted(counts.items())}
 
 
 def bag_figures(bag: Path, t0: float, t1: float) -> dict[str, Any]:

@@ -115,6 +115,34 @@ def baseline(env: dict[str, str], seconds: float) -> dict[str, Any]:
             'sent': counts[0], 'received': counts[1]}
 
 
+# --- the start-up floor ------------------------------------------------------------------------
+#: What each process of the demo imports before any code of ours runs (the launcher and the
+#: demo itself: the launch verb's; the twin: pybullet too).
+FLOOR_IMPORTS = {
+    'worm demo': 'numpy, yaml, cyclonedds.domain, rosbags.typesys',
+    'worm launch': 'yaml',
+    'virtual_bus': 'serial',
+    'bus': 'numpy, yaml, serial, cyclonedds.domain, rosbags.typesys',
+    'twin': 'numpy, yaml, pybullet, cyclonedds.domain, rosbags.typesys',
+    'planner': 'numpy, yaml, cyclonedds.domain, rosbags.typesys',
+    'controller': 'numpy, yaml, cyclonedds.domain, rosbags.typesys',
+    'record': 'numpy, yaml, cyclonedds.domain, rosbags.typesys, rosbags.rosbag2',
+}
+
+
+def startup_floor() -> dict[str, float]:
+    """Wall time for the demo's processes to start Python and import their libraries at once."""
+    t0 = time.monotonic()
+    procs = [subprocess.Popen([sys.executable, '-c', f'import {mods}'],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for mods in FLOOR_IMPORTS.values()]
+    usage = 0.0
+    for p in procs:
+        _, _, ru = os.wait4(p.pid, 0)
+        usage += ru.ru_utime + ru.ru_stime
+    return {'wall_s': time.monotonic() - t0, 'cpu_s': usage}
+
+
 # --- the stack ---------------------------------------------------------------------------
 class Demo:
     """``worm demo`` as a child: its lines with their times, /proc samples of its tree."""
@@ -127,6 +155,7 @@ class Demo:
                                      stderr=subprocess.STDOUT, text=True)
         self.tree = ProcessTree(self.proc.pid)
         self.marks: dict[str, tuple[float, float]] = {}
+        self.up_s: float | None = None
         self.lines: list[str] = []
         self._period = period
         self._done = threading.Event()
@@ -139,12 +168,14 @@ class Demo:
         assert self.proc.stdout is not None
         for line in self.proc.stdout:
             self.lines.append(line)
-            for key, text in (('up', 'system up'), ('gait', '[demo] gait: ') ,
+            for key, text in (('up', 'system up'), ('gait', '[demo] gait: '),
                               ('stopped', 'launch stopped')):
                 if text in line and key not in self.marks:
                     if key == 'gait' and 'cycles, step' not in line:
                         continue
                     self.marks[key] = (time.monotonic(), time.time())
+                    if key == 'up':   # the demo's own figure, timed from the launch
+                        self.up_s = float(line.split('system up in ')[1].split(' s')[0])
 
     def _sample(self) -> None:
         while not self._done.wait(self._period):
@@ -188,7 +219,9 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
     result: dict[str, Any] = {
         'load': load, 'cycles': cycles, 'out': str(out / 'demo'),
         'whole': {**whole, 'cores': whole['cpu_s'] / whole['wall_s']},
-        'system_up_s': demo.marks['up'][0] - demo.t_start if 'up' in demo.marks else None,
+        'system_up_s': demo.up_s,
+        'startup_cpu_s': sum(p.cpu_between(0.0, demo.marks['up'][0])
+                             for p in demo.tree.procs.values()) if 'up' in demo.marks else None,
         'gait_s': g1 - g0,
         'gait_cpu_percent': {k: 100 * v / (g1 - g0) for k, v in sorted(cpu.items())},
     }
@@ -219,8 +252,9 @@ def main() -> int:
         return 0
     env = _env()
     base = baseline(env, args.baseline_seconds)
+    floor = startup_floor()
     runs = [run_stack(args.cycles, args.load, env, args.period) for _ in range(args.runs)]
-    result = {'baseline': base, 'runs': runs, 'nproc': os.cpu_count()}
+    result = {'baseline': base, 'startup_floor': floor, 'runs': runs, 'nproc': os.cpu_count()}
     if args.json:
         print(json.dumps(result, indent=2))
     else:

@@ -103,3 +103,18 @@ def test_config_from_mapping_reads_scene_yaml_and_sensor_keys() -> None:
     with pytest.raises(SimConfigError, match='unknown twin parameter'):
         TwinConfig.from_mapping({'colour': 'red'})
     np.testing.assert_equal(cfg.surface, 0.7)
+
+
+def test_a_stamped_command_acts_from_its_step_not_from_the_start_of_the_advance() -> None:
+    cfg = TwinConfig(physics_rate=500.0, solver_iterations=50)
+    with TwinCore(cfg) as early, TwinCore(cfg) as late:
+        q = [0.0, 0.3, 0.0, 0.0, 0.0]
+        early.command(positions=q)                 # no stamp: from the next step on
+        late.command(positions=q, stamp=0.010)     # arrives 10 ms into a 20 ms advance
+        early.advance(0.02)
+        late.advance(0.02)
+        moved_early = early.world.joint_positions()[1]
+        moved_late = late.world.joint_positions()[1]
+        assert 0.0 < moved_late < moved_early
+        late.advance(0.01)                         # 10 ms on: where the unstamped one was
+        assert late.world.joint_positions()[1] == pytest.approx(moved_early, abs=2e-3)

@@ -11,7 +11,10 @@ The twin node's pure core: an explicit step API for the modes ``sim``, ``shadow`
 
 With ``servo_delay`` L > 0, position commands are kept with their stamps and the servo setpoint
 at time t is the command stream at t − L, linear between consecutive commands (as the LX-16A
-ramps over a move time) and held after the latest one; L = 0 applies a command at once.
+ramps over a move time) and held after the latest one. With L = 0 a command applies at its
+stamp: at once when it has none or it is past, else from the first physics step at or after it.
+The twin node stamps commands with the sim time of their arrival, so a command that arrives
+between two ticks does not act on the steps before it.
 
 Odometry is the pose of ``base_link`` in ``odom`` (the world frame, in which the robot starts at
 the origin) and its twist expressed in ``base_link``, as nav_msgs/Odometry specifies.
@@ -101,6 +104,8 @@ class TwinCore:
         self._follow: tuple[float, np.ndarray, np.ndarray] | None = None
         self._report: DivergenceReport | None = None
         self._pending: deque[tuple[float, np.ndarray]] = deque()
+        #: L = 0: position commands stamped ahead of the sim, applied when it reaches them.
+        self._held: deque[tuple[float, np.ndarray]] = deque()
         self._setpoint: np.ndarray | None = None
 
     @property
@@ -134,7 +139,7 @@ class TwinCore:
                 raise CommandError('control servo needs positions')
             q = _vector(positions, self._n, 'positions')
             if self.config.servo_delay == 0:
-                self.world.servo.command_positions(q)
+                self._command_at(q, stamp)
                 return
             when = self.time if stamp is None else float(stamp)
             if not math.isfinite(when):
@@ -146,6 +151,15 @@ class TwinCore:
             if efforts is None:
                 raise CommandError('control torque needs efforts')
             self.world.servo.command_torques(_vector(efforts, self._n, 'efforts'))
+
+    def _command_at(self, q: np.ndarray, stamp: float | None) -> None:
+        if stamp is not None and not math.isfinite(stamp):
+            raise CommandError(f'command stamp {stamp} must be finite')
+        if stamp is None or stamp <= self.time + 1e-9:
+            self._held.clear()      # a newer command supersedes those not yet reached
+            self.world.servo.command_positions(q)
+        else:
+            self._held.append((float(stamp), q))
 
     def follow(self, positions: Sequence[float], velocities: Sequence[float] | None = None,
                stamp: float | None = None) -> None:
@@ -178,6 +192,8 @@ class TwinCore:
                 self._drive_to_measured()
             if self._pending:
                 self._apply_delayed()
+            while self._held and self._held[0][0] <= self.time + 1e-9:
+                self.world.servo.command_positions(self._held.popleft()[1])
             self.world.step()
             if self.time + 1e-9 >= self._next_range:
                 reading = self.sensor.read()

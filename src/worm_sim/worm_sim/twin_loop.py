@@ -107,6 +107,15 @@ class TickLoop:
         """Physics time run so far [s]."""
         return self.steps / self.rate
 
+    def sim_time_at(self, now: float) -> float | None:
+        """The sim time [s] the schedule puts at clock time ``now``.
+
+        None before the first tick, and as fast as possible (no schedule).
+        """
+        if not self.real_time or self._origin is None:
+            return None
+        return now - self._origin
+
     def steps_due(self, now: float) -> int:
         """Physics steps to run at clock time ``now`` [s] (0 before the first due step)."""
         if self._origin is None:

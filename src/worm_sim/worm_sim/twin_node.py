@@ -119,7 +119,9 @@ class TwinNode(ros.Node):
         try:
             if servo:
                 q = joint_vector(msg.name, msg.position, self._names, 'joint_commands position')
-                self._core.command(positions=q)
+                # Acts from the physics step of its arrival, not from the last tick.
+                now = self.get_clock().now().nanoseconds * 1e-9
+                self._core.command(positions=q, stamp=self._loop.sim_time_at(now))
             else:
                 tau = joint_vector(msg.name, msg.effort, self._names, 'joint_commands effort')
                 self._core.command(efforts=tau)

@@ -6,7 +6,10 @@ Run: ``.venv/bin/python bench/sim_rtf.py [--steps N] [--pace-seconds S]``. Print
    of the core (command + advance(dt) per physics step, outputs built every step, 16-ray sensor at
    20 Hz), interleaved in one run, and their ratio (goal ≥ 0.8);
 2. the real-time factor of the core advancing 20 ms per call (a 50 Hz node), sensor on;
-3. the lateness of real-time pacing at 100 Hz with the core stepping (goal p99 < 2 ms).
+3. the lateness of real-time pacing at 100 Hz with the core stepping (goal p99 < 2 ms);
+4. the CPU a simulated second costs with the robot lying flat at rest (21 ground contacts, the
+   dearest case: about 4x a humped step) and moving, for the experiments' solver setting and the
+   twin node's real-time one (1.0 = a whole core to keep real time).
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from worm_sim.config import TwinConfig
 from worm_sim.pacing import Pacer
 from worm_sim.twin import TwinCore
 from worm_sim.urdf import robot_urdf
-from worm_sim.world import PhysicsConfig
+from worm_sim.world import PhysicsConfig, REAL_TIME_PHYSICS, World
 
 
 def _targets(k: int) -> list[float]:
@@ -95,6 +98,27 @@ def pacing(seconds: float) -> dict[str, float]:
             'late_max_ms': s.late_max * 1e3, 'real_time_factor': s.real_time_factor}
 
 
+def cpu_per_sim_second(physics: PhysicsConfig, seconds: float = 2.0) -> dict[str, float]:
+    """CPU seconds per simulated second, lying flat at rest and moving (core, targets)."""
+    with World(physics=physics, surface=0.5) as world:
+        world.step(int(physics.rate))                       # settle on the ground
+        c0 = time.process_time()
+        world.step(int(seconds * physics.rate))
+        flat = (time.process_time() - c0) / seconds
+    cfg = TwinConfig(surface=0.5, physics_rate=physics.rate,
+                     solver_iterations=physics.solver_iterations,
+                     solver_residual_threshold=physics.solver_residual_threshold)
+    with TwinCore(cfg) as core:
+        c0 = time.process_time()
+        for k in range(int(seconds / 0.02)):
+            core.command(_targets(round(k * 0.02 * PhysicsConfig.rate)))
+            core.advance(0.02)
+        moving = (time.process_time() - c0) / seconds
+    return {'rate_hz': physics.rate, 'solver_iterations': physics.solver_iterations,
+            'residual': physics.solver_residual_threshold, 'lying_flat': flat,
+            'moving': moving}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--steps', type=int, default=3000, help='physics steps per loop run')
@@ -111,7 +135,9 @@ def main() -> None:
         'physics': {'rate_hz': ph.rate, 'solver_iterations': ph.solver_iterations},
         'bare_steps_per_s': b, 'core_steps_per_s': c, 'ratio': c / b,
         'core_rtf_50hz_advance_16_rays_20hz': core_rtf(5.0),
-        'pacing_100hz': pacing(args.pace_seconds)}, indent=2))
+        'pacing_100hz': pacing(args.pace_seconds),
+        'cpu_per_sim_second': {'experiments': cpu_per_sim_second(PhysicsConfig()),
+                               'twin_node': cpu_per_sim_second(REAL_TIME_PHYSICS)}}, indent=2))
 
 
 if __name__ == '__main__':

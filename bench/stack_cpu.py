@@ -205,6 +205,7 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
     hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(load)]
     out = Path(tempfile.mkdtemp(prefix='stack-cpu-'))
     try:
+        floor = startup_floor()        # under the same load, right before the stack
         demo = Demo(cycles, out / 'demo', env, period)
         whole = demo.wait(timeout=60 + 10 * cycles)
     finally:
@@ -219,7 +220,7 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
     result: dict[str, Any] = {
         'load': load, 'cycles': cycles, 'out': str(out / 'demo'),
         'whole': {**whole, 'cores': whole['cpu_s'] / whole['wall_s']},
-        'system_up_s': demo.up_s,
+        'system_up_s': demo.up_s, 'startup_floor': floor,
         'startup_cpu_s': sum(p.cpu_between(0.0, demo.marks['up'][0])
                              for p in demo.tree.procs.values()) if 'up' in demo.marks else None,
         'gait_s': g1 - g0,
@@ -252,9 +253,8 @@ def main() -> int:
         return 0
     env = _env()
     base = baseline(env, args.baseline_seconds)
-    floor = startup_floor()
     runs = [run_stack(args.cycles, args.load, env, args.period) for _ in range(args.runs)]
-    result = {'baseline': base, 'startup_floor': floor, 'runs': runs, 'nproc': os.cpu_count()}
+    result = {'baseline': base, 'runs': runs, 'nproc': os.cpu_count()}
     if args.json:
         print(json.dumps(result, indent=2))
     else:

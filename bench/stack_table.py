@@ -54,6 +54,9 @@ def print_run(run: dict[str, Any], pair: float) -> None:
     up = run['system_up_s']
     _row('system up (launch to ready)', f'{up:.1f} s' if up else '-', '< 3 s',
          up is not None and up < 3)
+    floor = run['startup_floor']
+    _row('start-up floor: the 8 processes only starting Python and importing their libraries',
+         f'{floor["wall_s"]:.1f} s ({floor["cpu_s"]:.1f} s CPU)', '', None)
     if run.get('startup_cpu_s') is not None:
         _row('CPU of all processes until up', f'{run["startup_cpu_s"]:.1f} s', '', None)
     rep = run.get('report', {})
@@ -71,9 +74,5 @@ def print_table(result: dict[str, Any]) -> None:
           f'{b["writer_percent"]:.1f} %, reader {b["reader_percent"]:.1f} %, pair '
           f'{b["pair_percent"]:.1f} % of a core ({b["received"]} of {b["sent"]} received); '
           f'{result["nproc"]} cores')
-    floor = result.get('startup_floor')
-    if floor:
-        print(f"start-up floor: the demo's 8 processes starting Python and importing their "
-              f'libraries at once take {floor["wall_s"]:.2f} s ({floor["cpu_s"]:.1f} s CPU)')
     for run in result['runs']:
         print_run(run, b['pair_percent'])

@@ -67,11 +67,13 @@ def raw_endpoint(role: str, seconds: float) -> None:
     cls = message_class('sensor_msgs/msg/JointState')
     topic = Topic(dp, 'rt/baseline/joint_states', cls)
     names = [f'joint_{i}' for i in range(1, 6)]
-    end = time.monotonic() + seconds
     count = 0
-    print('ready', flush=True)
     if role == 'writer':
         writer = DataWriter(dp, topic)
+        while not writer.get_matched_subscriptions():     # set-up is not the steady cost
+            time.sleep(0.01)
+        print('ready', flush=True)
+        end = time.monotonic() + seconds
         next_t = time.monotonic()
         while time.monotonic() < end:
             stamp = time.time_ns()
@@ -86,6 +88,9 @@ def raw_endpoint(role: str, seconds: float) -> None:
         reader = DataReader(dp, topic)
         waitset = WaitSet(dp)
         waitset.attach(ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any))
+        waitset.wait(30 * 10**9)                          # the first sample
+        print('ready', flush=True)
+        end = time.monotonic() + seconds
         while time.monotonic() < end:
             waitset.wait(10**8)
             count += sum(1 for s in reader.take(N=16) if s.sample_info.valid_data)
@@ -101,16 +106,17 @@ def baseline(env: dict[str, str], seconds: float) -> dict[str, Any]:
     for p in procs:          # imports, start-up and discovery are not the steady cost
         assert p.stdout is not None and p.stdout.readline().strip() == 'ready'
     time.sleep(1.0)
-    t0 = time.monotonic()
     for tree in trees:
         tree.sample()
     time.sleep(seconds)
-    t1 = time.monotonic()
     for tree in trees:
         tree.sample()
     counts = [json.loads(p.communicate(timeout=30)[0].strip().splitlines()[-1])['count']
               for p in procs]
-    cpu = [100 * sum(t.by_name(t0, t1).values()) / (t1 - t0) for t in trees]
+    cpu = []
+    for tree in trees:       # from the first sample to the last, of the one process
+        (t0, c0), (t1, c1) = tree.procs[tree.root].samples[0], tree.procs[tree.root].samples[-1]
+        cpu.append(100 * (c1 - c0) / (t1 - t0))
     return {'writer_percent': cpu[0], 'reader_percent': cpu[1], 'pair_percent': sum(cpu),
             'sent': counts[0], 'received': counts[1]}
 

@@ -46,6 +46,7 @@ def hardware_run(planted: dict, *, surface: float | str = 'wood', hold: float = 
     """(topic, type, time, message) of one gait cycle played by the planted twin."""
     traj = plan_cycle(0.02, phase_time).trajectory
     cfg = TwinConfig(physics_rate=TWIN.physics_rate, solver_iterations=TWIN.solver_iterations,
+                     solver_residual_threshold=TWIN.solver_residual_threshold,
                      surface=surface, **planted)
     ty = typestore().types
     names = list(names or default_robot().joint_names)

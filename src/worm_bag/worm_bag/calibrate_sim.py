@@ -18,6 +18,7 @@ import numpy as np
 from worm_bag.calibrate_data import CalibrationData
 from worm_sim.config import TwinConfig
 from worm_sim.twin import TwinCore
+from worm_sim.world import PhysicsConfig
 
 
 __all__ = ['Replay', 'ReplaySettings', 'TwinParams', 'replay']
@@ -40,12 +41,16 @@ class ReplaySettings:
 
     physics_rate: float = 250.0
     solver_iterations: int = 100
+    #: Converged, not the twin node's real-time 1e-4: a loose residual makes friction sticky,
+    #: and the fit of μ from odometry then loses its hold (docs/sim.md, convergence study).
+    solver_residual_threshold: float = PhysicsConfig.solver_residual_threshold
     settle: float = 0.3
     seed: int = 0
 
     def config(self, params: TwinParams) -> TwinConfig:
         """The twin configuration of one replay."""
         return TwinConfig(physics_rate=self.physics_rate, solver_iterations=self.solver_iterations,
+                          solver_residual_threshold=self.solver_residual_threshold,
                           surface=params.surface, servo_time_constant=params.servo_time_constant,
                           servo_delay=params.servo_delay, servo_max_speed=params.servo_max_speed,
                           seed=self.seed)

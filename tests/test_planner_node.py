@@ -307,7 +307,7 @@ def test_transition_parameter_selects_the_planned_joint_paths(make_node) -> None
     from worm_common import ros
     from worm_gait.planner_node import make_planner, PlannerNodeConfig
     from worm_gait.planner_types import Action, GaitRequest
-    big = GaitRequest(Action.START, 0.15, 1.0, 1, 1, 0.0)  # anchored shift needs joint_3 −98.5°
+    big = GaitRequest(Action.START, 0.15, 1.0, 1, 1, 0.0)  # anchored shift needs joint_3 ≈ −102.8°
     assert make_planner(PlannerNodeConfig()).command(big).accepted
     refused = make_planner(PlannerNodeConfig(transition='anchored')).command(big)
     assert not refused.accepted and 'no footprint-keeping path' in refused.reason

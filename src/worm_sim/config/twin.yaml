@@ -34,5 +34,5 @@
     real_time: true             # false: as fast as possible, publishing /clock
     publish_rate: 50.0          # runtime; physics advance + publish rate [Hz] (the bus: 50 Hz)
     diagnostics_rate: 1.0       # runtime; /diagnostics [Hz]
-    max_catch_up: 0.1           # runtime; real time: largest backlog run in one tick [s]
+    max_catch_up: 0.5           # runtime; real time: largest backlog run in one tick [s]
     publish_tf: true            # odom -> base_link on /tf

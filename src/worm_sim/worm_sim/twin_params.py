@@ -39,7 +39,9 @@ class NodeSettings:
     publish_rate: float = 50.0
     diagnostics_rate: float = 1.0
     #: Real time: a backlog beyond this [s] is dropped (counted) instead of run in one tick.
-    max_catch_up: float = 0.1
+    #: A stall of the process shorter than this is caught up, not dropped: on a busy machine
+    #: stalls of 0.1-0.3 s happen, and dropped time leaves the twin behind the robot for good.
+    max_catch_up: float = 0.5
     publish_tf: bool = True
 
     def __post_init__(self) -> None:

@@ -19,13 +19,44 @@ from typing import Any, Callable, Iterator, Sequence
 VENV_BIN = Path(sys.executable).parent
 
 
-def executable(name: str) -> str:
-    """A console script: beside the interpreter (.venv), else on PATH (a colcon install)."""
+def executable(name: str, package: str | None = None) -> str:
+    """
+    A console script, found as ``ros2 run`` finds it.
+
+    Beside the interpreter (the .venv), else ``<prefix>/lib/<package>/<name>`` for each prefix
+    of ``AMENT_PREFIX_PATH`` (a colcon install puts console scripts there, not on PATH; any
+    package when none is given), else on PATH.
+    """
     beside = VENV_BIN / name
-    return str(beside) if beside.exists() else (shutil.which(name) or name)
+    if beside.exists():
+        return str(beside)
+    for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+        lib = Path(prefix) / 'lib'
+        for path in sorted(lib.glob(f'{package or "*"}/{name}')):
+            if path.is_file() and os.access(path, os.X_OK):
+                return str(path)
+    return shutil.which(name) or name
 
 
-WORM = executable('worm')
+WORM = executable('worm', 'worm_common')
+
+
+def processes_marked(base: str) -> list[tuple[int, str]]:
+    """(pid, command line) of live processes whose ``WORM_TEST_TMP`` is under ``base``."""
+    found = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+            state = (entry / 'stat').read_text().rsplit(')', 1)[1].split()[0]
+            cmdline = (entry / 'cmdline').read_bytes().replace(b'\0', b' ')
+        except OSError:  # gone meanwhile, or not ours to read
+            continue
+        if state != 'Z' and any(v.startswith(b'WORM_TEST_TMP=' + base.encode())
+                                for v in environ):
+            found.append((int(entry.name), cmdline.decode('utf-8', 'replace').strip()))
+    return found
 
 
 def ros_environment(domain_id: int, tmp_path: Path) -> dict[str, str]:

@@ -7,6 +7,7 @@ from worm_driver.counter_window import CounterWindow, Counts
 from worm_driver.health import bus_health, BusStatus, Level, ServoStatus
 from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.protocol import BROADCAST_ID, Command
+from worm_driver.refusals import RefusalLog
 from worm_driver.telemetry import TelemetrySchedule
 
 
@@ -17,7 +18,7 @@ def test_telemetry_runs_in_the_time_the_positions_leave_one_servo_at_a_time():
     t = TelemetrySchedule((1, 2), rate=2.0, now=0.0)
     assert t.fits(cycle_start=0.0, period=PERIOD, now=0.005, first=True)
     assert not t.done(took=0.004, now=0.009) and t.current == 2
-    assert not t.fits(0.0, PERIOD, now=0.012, first=False)  # 0.012 + 0.004 > 0.014
+    assert not t.fits(0.0, PERIOD, now=0.013, first=False)  # 0.013 + 0.004 > 0.8 * 0.02
     assert t.skipped == 0  # one servo was read this cycle: not a skip
     assert t.fits(0.02, PERIOD, now=0.025, first=True)
     assert t.done(took=0.004, now=0.029) and t.last_sweep == 0.029
@@ -27,11 +28,11 @@ def test_telemetry_runs_in_the_time_the_positions_leave_one_servo_at_a_time():
 def test_telemetry_is_skipped_while_positions_fill_the_cycle_then_forced_once_late():
     t = TelemetrySchedule((1, 2), rate=2.0, now=0.0)
     t.cost = 0.005
-    assert not t.fits(cycle_start=0.0, period=PERIOD, now=0.013, first=True)
+    assert not t.fits(cycle_start=0.0, period=PERIOD, now=0.012, first=True)
     assert t.skipped == 1
-    assert not t.fits(0.48, PERIOD, now=0.495, first=True)  # still within a period late
-    assert t.fits(0.6, PERIOD, now=0.615, first=True)       # a whole period late: forced
-    assert not t.fits(0.6, PERIOD, now=0.62, first=False)   # but one servo per cycle
+    assert not t.fits(0.98, PERIOD, now=0.995, first=True)  # under two periods late
+    assert t.fits(1.1, PERIOD, now=1.115, first=True)       # two periods late: forced
+    assert not t.fits(1.1, PERIOD, now=1.12, first=False)   # but one servo per cycle
     assert t.skipped == 2  # the forced cycle is no skip
 
 
@@ -78,3 +79,14 @@ def test_a_first_move_takes_as_long_as_the_speed_limit_needs():
     assert first_move_ms(config, {1: 510}, {1: 500}) == 100        # 10 units: the floor
     assert first_move_ms(config, {1: 739}, {1: 500}) == 1002       # 239 units ~ 1.0 rad
     assert first_move_ms(config, {1: 739}, {1: None}) == 4189      # unknown: 1000 units
+
+
+def test_refusals_log_each_reason_once_then_one_line_per_two_seconds():
+    log = RefusalLog(period=2.0)
+    reasons = ['nan', 'nan', 'unknown', 'nan'] + ['unknown'] * 20  # one each 0.25 s
+    lines = [(t * 0.25, log.note(reason, t * 0.25)) for t, reason in enumerate(reasons)]
+    logged = [(t, line) for t, line in lines if line is not None]
+    assert logged[:2] == [(0.0, 'refused a joint_commands message: nan'),
+                          (0.5, 'refused a joint_commands message: unknown')]
+    assert [t for t, _ in logged[2:]] == [2.5, 4.5]  # not at 0.25 or 0.75
+    assert logged[2][1].endswith('unknown (11 refused so far)') and log.count == 24

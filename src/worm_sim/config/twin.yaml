@@ -10,8 +10,9 @@
     friction: kinetic           # kinetic | static: which mu of a preset the ground gets
     scene: ''                   # obstacles: a .yaml path or inline YAML; '' for none, e.g.
     # scene: "{obstacles: [{name: box, size: [0.02, 0.4, 0.2], position: [0.31, 0.0, 0.1]}]}"
-    physics_rate: 1000.0        # [Hz], 60..20000 (convergence study in docs/sim.md)
-    solver_iterations: 200      # 1..1000
+    physics_rate: 500.0         # [Hz], 60..20000 (real time on 2 cores: docs/sim.md)
+    solver_iterations: 50       # 1..1000
+    solver_residual_threshold: 0.0001  # the solver stops below it, (0, 0.01]
     gui: false                  # true opens the PyBullet GUI (needs a display)
     servo_time_constant: 0.02   # servo position response [s]
     servo_delay: 0.0            # command-to-setpoint latency [s], 0..1 (worm bag calibrate)
@@ -31,7 +32,7 @@
       noise: 0.0                # Gaussian sigma [m]
     joint_names: [joint_1, joint_2, joint_3, joint_4, joint_5]   # head end first
     real_time: true             # false: as fast as possible, publishing /clock
-    publish_rate: 100.0         # runtime; physics advance + publish rate [Hz]
+    publish_rate: 50.0          # runtime; physics advance + publish rate [Hz] (the bus: 50 Hz)
     diagnostics_rate: 1.0       # runtime; /diagnostics [Hz]
-    max_catch_up: 0.1           # runtime; real time: largest backlog run in one tick [s]
+    max_catch_up: 0.5           # runtime; real time: largest backlog run in one tick [s]
     publish_tf: true            # odom -> base_link on /tf

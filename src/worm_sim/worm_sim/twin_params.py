@@ -35,10 +35,13 @@ class NodeSettings:
     #: True: paced to the node clock; False: as fast as possible, publishing /clock.
     real_time: bool = True
     #: Control/publish rate [Hz]: one timer tick advances the physics and publishes.
-    publish_rate: float = 100.0
+    #: The bus node reads the servos at 50 Hz: a twin publishing faster only costs CPU.
+    publish_rate: float = 50.0
     diagnostics_rate: float = 1.0
     #: Real time: a backlog beyond this [s] is dropped (counted) instead of run in one tick.
-    max_catch_up: float = 0.1
+    #: A stall of the process shorter than this is caught up, not dropped: on a busy machine
+    #: stalls of 0.1-0.3 s happen, and dropped time leaves the twin behind the robot for good.
+    max_catch_up: float = 0.5
     publish_tf: bool = True
 
     def __post_init__(self) -> None:
@@ -82,6 +85,8 @@ _CORE = [
               '({obstacles: [...], walls: [...]}); empty for none'),
     ParamSpec('physics_rate', _T.physics_rate, 'physics steps per second [Hz], 60..20000'),
     ParamSpec('solver_iterations', _T.solver_iterations, 'PyBullet solver iterations, 1..1000'),
+    ParamSpec('solver_residual_threshold', _T.solver_residual_threshold,
+              'PyBullet solver residual threshold: it stops iterating below it, (0, 0.01]'),
     ParamSpec('gui', _T.gui, 'open the PyBullet GUI (needs a display); false: headless DIRECT'),
     ParamSpec('servo_time_constant', _T.servo_time_constant, 'servo response time constant [s]'),
     ParamSpec('servo_delay', _T.servo_delay, 'latency from a position command to the servo '

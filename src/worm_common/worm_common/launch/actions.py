@@ -6,9 +6,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Union
 
+from worm_common.names import validate_namespace
 
-__all__ = ['ScalarValue', 'DeclaredArgument', 'ParamValueArg', 'ParamFileArg', 'NodeAction',
-           'LaunchPlan', 'render_parameter_value']
+
+__all__ = ['combine_namespace', 'ScalarValue', 'DeclaredArgument', 'ParamValueArg',
+           'ParamFileArg', 'NodeAction', 'LaunchPlan', 'render_parameter_value']
 
 ScalarValue = Union[bool, int, float, str]
 
@@ -96,3 +98,20 @@ def render_parameter_value(value: ScalarValue | Sequence[ScalarValue]) -> str:
     if isinstance(value, str):
         return "'" + value.replace("'", "''") + "'"
     return '[' + ', '.join(render_parameter_value(v) for v in value) + ']'
+
+
+def combine_namespace(base: str | None, ns: str | None) -> str | None:
+    """A node's namespace ``ns`` under the pushed ``base``, as launch_ros combines them."""
+    if ns is None:
+        combined = base
+    elif not base or ns.startswith('/'):
+        combined = ns
+    else:
+        combined = ('' if base == '/' else base) + '/' + ns
+    if combined is None:
+        return None
+    if combined != '/':
+        combined = combined.rstrip('/')
+    combined = combined if combined.startswith('/') else '/' + combined
+    validate_namespace(combined)
+    return combined

@@ -21,6 +21,7 @@ import yaml
 
 from worm_common.errors import LaunchError, NameValidationError
 from worm_common.launch.actions import (
+    combine_namespace,
     DeclaredArgument,
     LaunchPlan,
     NodeAction,
@@ -30,7 +31,7 @@ from worm_common.launch.actions import (
     ScalarValue,
 )
 from worm_common.launch.substitutions import split_command_line, substitute, SubstitutionContext
-from worm_common.names import validate_namespace, validate_node_name
+from worm_common.names import validate_node_name
 
 
 __all__ = ['DeclaredArgument', 'NodeAction', 'LaunchPlan', 'ParamValueArg', 'ParamFileArg',
@@ -149,20 +150,7 @@ def _param_values(scope: _Scope, entry: Mapping[str, Any], prefix: str) -> list[
 
 
 def _namespace(scope: _Scope, ns: str | None) -> str | None:
-    base = scope.namespace
-    if ns is None:
-        combined = base
-    elif not base or ns.startswith('/'):
-        combined = ns
-    else:
-        combined = ('' if base == '/' else base) + '/' + ns
-    if combined is None:
-        return None
-    if combined != '/':
-        combined = combined.rstrip('/')
-    combined = combined if combined.startswith('/') else '/' + combined
-    validate_namespace(combined)
-    return combined
+    return combine_namespace(scope.namespace, ns)
 
 
 def _node(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
@@ -203,14 +191,11 @@ def _node(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
 
 
 def _command_line(scope: _Scope, body: Mapping[str, Any], key: str) -> tuple[str, ...]:
-    """``args`` / ``ros_args`` split as launch splits them (substituted values kept whole)."""
     raw = body.get(key)
-    if raw is None:
-        return ()
-    if not isinstance(raw, (str, int, float)) or isinstance(raw, bool):
+    if raw is not None and not isinstance(raw, (str, int, float)):
         raise LaunchError(f'node {key!r} must be a string, got {raw!r}')
     try:
-        return tuple(split_command_line(str(raw), scope.ctx))
+        return () if raw is None else tuple(split_command_line(str(raw), scope.ctx))
     except ValueError as err:  # shlex: an unclosed quote
         raise LaunchError(f'node {key!r} {raw!r}: {err}') from err
 
@@ -235,13 +220,7 @@ def _group(scope: _Scope, body: Any, state: _State) -> None:
 
 
 def _include(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
-    """
-    As launch's IncludeLaunchDescription: not scoped.
-
-    The arguments are set as launch configurations of the including scope, in order, and
-    whatever the included file sets (``let``, ``arg`` defaults, ``push-ros-namespace``) stays
-    set after it, as if the file were written in place; a ``group`` around it scopes it.
-    """
+    """Not scoped, as launch's IncludeLaunchDescription: what it sets stays set after it."""
     _check_keys(body, 'include', {'file', 'arg'})
     path = Path(_text(scope, _require(body, 'file', 'include'), 'include file'))
     for entry in body.get('arg') or ():

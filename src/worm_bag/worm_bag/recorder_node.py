@@ -119,7 +119,7 @@ class RuntimeSource:
             time.sleep(timeout)
             return True
         if self._waiter is None:
-            from worm_common.dds.context import GraphWaiter
+            from worm_common.dds.waiting import GraphWaiter
             self._waiter = GraphWaiter(self._node.context)
         return bool(self._waiter.wait(timeout)) or self._failure is not None
 

@@ -31,12 +31,18 @@ MODULES = frozenset({'worm_common.cli', 'worm_common.verbs.run'})
 _guarded = False
 
 
-def guard_startup() -> None:
-    """Leave SIGINT at its default action until handlers are installed (main thread only)."""
+def guard_startup(already: bool = False) -> None:
+    """
+    Leave SIGINT at its default action until handlers are installed (main thread only).
+
+    ``already``: the caller set SIG_DFL itself before importing anything (``worm run``'s
+    ``python -c`` line does, so that even this package's import is covered).
+    """
     global _guarded
     if threading.current_thread() is not threading.main_thread():
         return
-    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+    current = signal.getsignal(signal.SIGINT)
+    if current is signal.default_int_handler or (already and current == signal.SIG_DFL):
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         _guarded = True
 

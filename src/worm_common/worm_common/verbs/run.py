@@ -76,7 +76,8 @@ def exec_command(found: Executable, args: list[str]) -> list[str]:
     module, _, attr = found.entry_point.partition(':')
     attr = attr.split('[')[0].strip()
     # The start-up guard first: a signal while the node's modules import ends it quietly.
-    code = ('from worm_common.startup import guard_startup; guard_startup(); '
+    code = ('import signal; signal.signal(signal.SIGINT, signal.SIG_DFL); '
+            'from worm_common.startup import guard_startup; guard_startup(already=True); '
             'import functools, sys; from importlib import import_module; '
             f'func = functools.reduce(getattr, {attr.split(".")!r}, '
             f'import_module({module.strip()!r})); '

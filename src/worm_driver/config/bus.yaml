@@ -25,7 +25,7 @@
     on_shutdown: hold       # hold or unload, applied before the node exits
     echo: auto              # off (Hiwonder USB/TTL board), on (one-wire adapter), auto
     timeout: 0.05           # reply timeout of one attempt [s]
-    min_timeout: 0.005      # [s] shortest attempt once reply times are measured (then 2x a retry)
+    min_timeout: 0.0025     # [s] shortest attempt once reply times are measured (then 2x a retry)
     retries: 2              # extra attempts of a failed read
     temperature_warn: 65.0  # [degC]
     temperature_error: 75.0 # [degC]: the servo is unloaded, ERROR

@@ -79,7 +79,7 @@ class DriverConfig:
     echo: EchoMode = EchoMode.AUTO
     timeout: float = 0.05
     #: Shortest attempt once replies are timed (see ``BusSettings.min_timeout``) [s].
-    min_timeout: float = 0.005
+    min_timeout: float = 0.0025
     retries: int = 2
     temperature_warn: float = _SPEC.temperature_max - 20.0
     temperature_error: float = _SPEC.temperature_max - 10.0

@@ -215,3 +215,39 @@ def test_subscription_destroyed_by_another_callback_is_not_served(node_factory) 
     for _ in range(5):
         executor.spin_once(timeout_sec=0.02)
     assert seen in (['killer'], ['victim', 'killer'])
+
+
+def test_a_wake_up_from_the_context_is_reset_so_the_executor_waits_again(node_factory) -> None:
+    from worm_common.dds.context import get_default_context
+    from worm_common.dds.executor import SingleThreadedExecutor
+    node = node_factory('woken')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.spin_once(timeout_sec=0.01)
+    get_default_context().wake_all()          # what a signal's wake-up byte does
+    executor.spin_once(timeout_sec=0.01)
+    assert executor._guard.read() is False, 'a raised guard makes every wait return at once'
+
+
+def test_wakes_from_another_thread_never_leave_the_guard_raised(node_factory) -> None:
+    import threading
+
+    from worm_common.dds.executor import SingleThreadedExecutor
+    node = node_factory('racing')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.spin_once(timeout_sec=0.01)
+    done = threading.Event()
+
+    def waker() -> None:                      # entities created while the executor spins
+        for _ in range(3000):
+            executor.wake()
+        done.set()
+    thread = threading.Thread(target=waker)
+    thread.start()
+    while not done.is_set():
+        executor.spin_once(timeout_sec=0.001)
+    thread.join()
+    executor.spin_once(timeout_sec=0.01)
+    executor.spin_once(timeout_sec=0.01)
+    assert executor._guard.read() is False

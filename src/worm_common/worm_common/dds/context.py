@@ -52,6 +52,7 @@ class Context:
         self._shutdown = False
         self._callbacks: list[Callable[[], None]] = []
         self._wakers: list[GuardCondition] = []
+        self._raised: dict[int, Callable[[], None]] = {}
         self.ros_args: RosArgs = parse_ros_args([])[0]
         self.domain_id = 0
         self._domain: Domain | None = None
@@ -129,11 +130,18 @@ class Context:
                 self._topics[key] = Topic(self.participant, 'rt' + fq_name, msg_type)
             return self._topics[key]
 
-    def new_waker(self) -> GuardCondition:
-        """A guard condition that shutdown and signals trigger, for an executor's wait set."""
+    def new_waker(self, raised: Callable[[], None] | None = None) -> GuardCondition:
+        """
+        A guard condition that shutdown and signals trigger, for an executor's wait set.
+
+        ``raised`` is called right after each time the context raises the guard, so that the
+        owner knows to reset it.
+        """
         guard = GuardCondition(self.participant)
         with self._lock:
             self._wakers.append(guard)
+            if raised is not None:
+                self._raised[id(guard)] = raised
         return guard
 
     def drop_waker(self, guard: GuardCondition) -> None:
@@ -141,13 +149,16 @@ class Context:
         with self._lock:
             if guard in self._wakers:
                 self._wakers.remove(guard)
+            self._raised.pop(id(guard), None)
 
     def wake_all(self) -> None:
         """Trigger every waker."""
         with self._lock:
-            wakers = list(self._wakers)
-        for guard in wakers:
+            wakers = [(g, self._raised.get(id(g))) for g in self._wakers]
+        for guard, raised in wakers:
             guard.set(True)
+            if raised is not None:
+                raised()
 
     def wait_for(self, ready: Callable[[], bool], timeout_sec: float | None = None,
                  entities: Sequence[Any] = ()) -> bool:

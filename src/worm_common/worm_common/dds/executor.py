@@ -77,15 +77,26 @@ class SingleThreadedExecutor:
         """Interrupt a wait under way so that entity changes are picked up."""
         self._dirty = True
         if self._waiting and self._guard is not None:
-            self._guard_raised = True
-            self._guard.set(True)
+            self._raise_guard()
+
+    def _note_raised(self) -> None:
+        """The context raised the guard (shutdown, a signal): reset it after the wait."""
+        self._guard_raised = True
+
+    def _raise_guard(self) -> None:
+        # The guard first, then the flag: a wait that returns in between finds the flag down,
+        # leaves the guard and comes back at once to reset it. The other order could leave the
+        # guard raised with the flag down after a reset in between: every wait would then
+        # return at once (a spinning executor: the recorder, whose main thread subscribes
+        # while the executor spins, ran at 30-80 % of a core).
+        self._guard.set(True)
+        self._guard_raised = True
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         """Stop spinning and forget the nodes."""
         self._is_shutdown = True
         if self._guard is not None:
-            self._guard_raised = True
-            self._guard.set(True)
+            self._raise_guard()
         with self._lock:
             nodes, self._nodes = self._nodes, []
         for node in nodes:
@@ -131,7 +142,7 @@ class SingleThreadedExecutor:
         if self._waitset is None:
             participant = self._context.participant
             self._waitset = WaitSet(participant)
-            self._guard = self._context.new_waker()
+            self._guard = self._context.new_waker(self._note_raised)
             self._waitset.attach(self._guard)
         if not self._dirty:
             return self._waitset

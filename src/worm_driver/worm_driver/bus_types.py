@@ -120,8 +120,8 @@ class ReplyTimer:
     ``srtt + 4 * rttvar``: on a loaded host the deviation made every lost reply cost 15-25 ms.
     A lost reply and a late one look the same when the timeout expires; a late one shows itself
     afterwards, as a second reply to a request already answered (as TCP's Eifel detection).
-    :meth:`late` then doubles ``stretch`` (at most 8), which multiplies the timeout, and each
-    reply timed decays it by 1 % towards 1: lost replies cost the short timeout, late ones
+    :meth:`late` then doubles ``stretch`` (at most 4), which multiplies the timeout, and each
+    reply timed decays it by 3 % towards 1: lost replies cost the short timeout, late ones
     lengthen it while the host is slow.
     """
 
@@ -132,11 +132,11 @@ class ReplyTimer:
 
     def late(self) -> None:
         """A reply came after its attempt had timed out: the timeout was too short."""
-        self.stretch = min(2.0 * self.stretch, 8.0)
+        self.stretch = min(2.0 * self.stretch, 4.0)
 
     def record(self, rtt: float) -> None:
         """One reply took ``rtt`` seconds from the request's write to its last byte."""
-        self.stretch = max(1.0, 0.99 * self.stretch)
+        self.stretch = max(1.0, 0.97 * self.stretch)
         if self.srtt is None:
             self.srtt, self.rttvar = rtt, rtt / 2
         else:

@@ -105,15 +105,18 @@ def _bag_problem(path: Path) -> str:
 
 def _before_our_code(out: str) -> bool:
     """
-    A KeyboardInterrupt raised before the first line of ours ran.
+    A KeyboardInterrupt raised before the start-up guard could be in place.
 
-    Python's own start-up (site and its ``.pth`` files) or the console script's first import
-    statement before it reaches worm_common: no frame of the traceback is in a worm package.
+    Python's own start-up (site and its ``.pth`` files), or module-level imports that had not
+    yet reached ``worm_common.startup``: every frame of ours in the traceback is a module body
+    (``<module>``). Once the guard is in, a SIGINT during the imports ends the process by the
+    signal and raises nothing, so a traceback with only module frames cannot come after it.
     """
     if 'Traceback' not in out or not out.rstrip().endswith('KeyboardInterrupt'):
         return False
-    frames = re.findall(r'File "([^"]+)"', out.split('Traceback', 1)[1])
-    return not any('/worm_' in f and '__editable__' not in f for f in frames)
+    frames = re.findall(r'File "([^"]+)", line \d+, in (\S+)', out.split('Traceback', 1)[1])
+    return all(name == '<module>' for path, name in frames
+               if '/worm_' in path and '__editable__' not in path)
 
 
 def _check(result: TrialResult, target: Target, proc: Proc, tmp: Path) -> None:

@@ -134,8 +134,10 @@ def test_twin_mode_reports_an_offset_hardware_joint_and_warns(procs: ProcessGrou
 
 def test_a_twin_behind_real_time_says_so_on_divergence_and_diagnostics(
         procs: ProcessGroup) -> None:
-    # 20 kHz x 1000 iterations is far more physics than one core runs in real time.
-    twin(procs, 'mode:=twin', 'physics_rate:=20000.0', 'solver_iterations:=1000')
+    # 5 kHz x 500 iterations is more physics than one core runs in real time; a small catch-up
+    # keeps each tick short, so the twin drops time at once instead of catching up for seconds.
+    twin(procs, 'mode:=twin', 'physics_rate:=5000.0', 'solver_iterations:=500',
+         'solver_residual_threshold:=1e-7', 'max_catch_up:=0.02')
     p = probe(procs, f'command:={POSE}', f'hardware:={POSE}')
     div = wait_record(p, 'twin/divergence', lambda r: not r['keeping_time'], timeout=30)
     assert div['real_time_factor'] < 0.99 and div['dropped'] > 0.0

@@ -15,7 +15,7 @@ from typing import Any
 
 from rosbags.highlevel import AnyReader
 
-from worm_bag.loop_health import DIAGNOSTICS, twin_loop
+from worm_bag.loop_health import DIAGNOSTICS, simulation_windows, twin_loop
 from worm_bag.reader import read_bag
 from worm_common.interfaces import typestore
 
@@ -43,18 +43,12 @@ def topic_rates(bag: Path, t0: float, t1: float) -> dict[str, float]:
 
 
 def bag_figures(bag: Path, t0: float, t1: float) -> dict[str, Any]:
-    """Topic rates during the gait and the twin's loop health over the run."""
-    loop = twin_loop(read_bag(bag, {DIAGNOSTICS}))
-    windows = []
-    with AnyReader([bag], default_typestore=typestore()) as reader:
-        conns = [c for c in reader.connections if c.topic == DIAGNOSTICS]
-        for conn, _, raw in reader.messages(connections=conns):
-            for s in reader.deserialize(raw, conn.msgtype).status:
-                if s.name.endswith(': simulation'):
-                    v = {kv.key: kv.value for kv in s.values}
-                    windows.append({k: float(v[k]) for k in (
-                        'real_time_factor', 'dropped_s', 'tick_mean_ms', 'tick_max_ms',
-                        'cpu_percent') if k in v})
+    """Topic rates during the gait and the twin's loop health and windows over the run."""
+    data = read_bag(bag, {DIAGNOSTICS})
+    loop = twin_loop(data)
+    windows = [{k: float(w[k]) for k in ('real_time_factor', 'dropped_s', 'tick_mean_ms',
+                                        'tick_max_ms', 'cpu_percent') if k in w}
+               for w in simulation_windows(data.messages.get(DIAGNOSTICS, []))]
     return {'rates_hz': topic_rates(bag, t0, t1),
             'twin_loop': asdict(loop) if loop is not None else None,
             'twin_windows': windows}

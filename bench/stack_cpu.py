@@ -38,9 +38,6 @@ from stack_bag import bag_figures
 HERE = Path(__file__).resolve()
 BIN = Path(sys.executable).parent
 BASELINE_S = 10.0
-#: Names of the stack's processes (bench/proc_cpu.py) and the rows they are shown as.
-ROWS = ('virtual_bus', 'bus', 'twin', 'planner', 'controller', 'record', 'worm launch',
-        'worm demo')
 
 
 def _env() -> dict[str, str]:

@@ -15,14 +15,14 @@ import math
 from typing import Any
 
 from worm_bag.reader import BagData
+from worm_sim.twin_loop import MIN_REAL_TIME_FACTOR  # the twin's own rule for being behind
 
 
-__all__ = ['DIAGNOSTICS', 'DIAGNOSTIC_ARRAY', 'MIN_REAL_TIME_FACTOR', 'TwinLoop', 'twin_loop']
+__all__ = ['DIAGNOSTICS', 'DIAGNOSTIC_ARRAY', 'MIN_REAL_TIME_FACTOR', 'TwinLoop',
+           'simulation_windows', 'twin_loop']
 
 DIAGNOSTICS = '/diagnostics'
 DIAGNOSTIC_ARRAY = 'diagnostic_msgs/msg/DiagnosticArray'
-#: Below this real-time factor in any window, or with any time dropped, the twin fell behind.
-MIN_REAL_TIME_FACTOR = 0.99
 _SUFFIX = ': simulation'
 
 
@@ -61,8 +61,8 @@ def _number(values: dict[str, str], key: str) -> float:
         return math.nan
 
 
-def _windows(messages: list[tuple[int, Any]]) -> list[dict[str, str]]:
-    """The simulation statuses' key/values, in bag order."""
+def simulation_windows(messages: list[tuple[int, Any]]) -> list[dict[str, str]]:
+    """The key/values of the twin's simulation statuses in DiagnosticArray messages, in order."""
     found = []
     for _, msg in messages:
         for status in msg.status:
@@ -75,7 +75,7 @@ def twin_loop(bag: BagData, topic: str = DIAGNOSTICS) -> TwinLoop | None:
     """The twin's loop health from ``topic`` in ``bag``; None if the bag holds no twin windows."""
     if not bag.has(topic, DIAGNOSTIC_ARRAY):
         return None
-    found = _windows(bag.messages[topic])
+    found = simulation_windows(bag.messages[topic])
     if not found:
         return None
     steady = found

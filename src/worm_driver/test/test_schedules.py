@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from worm_common.refusals import RefusalLog
 from worm_driver.config import DriverConfig
 from worm_driver.counter_window import CounterWindow, Counts
 from worm_driver.health import bus_health, BusStatus, Level, ServoStatus
 from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.protocol import BROADCAST_ID, Command
-from worm_driver.refusals import RefusalLog
 from worm_driver.telemetry import TelemetrySchedule
 
 

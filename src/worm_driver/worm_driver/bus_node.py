@@ -25,6 +25,7 @@ from typing import Any
 
 from worm_common import messages, ros
 from worm_common.node_main import spin_node
+from worm_common.refusals import RefusalLog
 from worm_driver.bus_msgs import (
     config_from,
     diagnostic_array,
@@ -39,7 +40,6 @@ from worm_driver.driver import BusDriver, DriverState, DriverUpdate
 from worm_driver.errors import DriverConfigError, MappingError
 from worm_driver.handover import ConfigHandover
 from worm_driver.health import Level
-from worm_driver.refusals import RefusalLog
 
 
 __all__ = ['BusNode', 'main']

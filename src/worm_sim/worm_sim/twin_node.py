@@ -21,6 +21,7 @@ from typing import Any
 
 from worm_common import messages, ros
 from worm_common.node_main import spin_node
+from worm_common.refusals import RefusalLog
 from worm_sim.config import ControlKind, TwinMode
 from worm_sim.divergence import DiagnosticLevel, divergence_health
 from worm_sim.errors import CommandError, SimConfigError, SimError
@@ -65,6 +66,7 @@ class TwinNode(ros.Node):
             raise
         self._names = list(s.joint_names)
         self._refused, self._last_refusal, self._error = 0, '', ''
+        self._refusal_log = RefusalLog(prefix='refused: ')
         self._last_report: Any = None
         self._pace = Pace()
         self._make_io()
@@ -112,7 +114,10 @@ class TwinNode(ros.Node):
     def _refuse(self, reason: str) -> None:
         self._refused += 1
         self._last_refusal = reason
-        self.get_logger().warning(f'refused: {reason}', throttle_duration_sec=2.0)
+        # Per reason: a throttle per call site let one topic's refusals hide another's.
+        line = self._refusal_log.note(reason, time.monotonic())
+        if line is not None:
+            self.get_logger().warning(line)
 
     def _on_commands(self, msg: Any) -> None:
         servo = self._core.config.control is ControlKind.SERVO

@@ -1,5 +1,5 @@
 """
-Which refused joint commands the bus node logs: the first of each reason, then one per period.
+Which refused input messages a node logs: the first of each reason, then one per period.
 
 No I/O and no clock: the node passes ``time.monotonic()``. rclpy's ``throttle_duration_sec``
 does not do this: its throttle starts with the first *throttled* call, so the second identical
@@ -20,8 +20,10 @@ class RefusalLog:
     any other is logged only if ``period`` seconds passed since the last line, with the count.
     """
 
-    def __init__(self, period: float = 2.0, distinct: int = 32) -> None:
+    def __init__(self, period: float = 2.0, distinct: int = 32,
+                 prefix: str = 'refused a joint_commands message: ') -> None:
         self.period = period
+        self.prefix = prefix
         self.distinct = distinct
         self.count = 0
         self._reasons: set[str] = set()
@@ -33,8 +35,8 @@ class RefusalLog:
         if reason not in self._reasons and len(self._reasons) < self.distinct:
             self._reasons.add(reason)
             self._last = now
-            return f'refused a joint_commands message: {reason}'
+            return f'{self.prefix}{reason}'
         if self._last is not None and now - self._last < self.period:
             return None
         self._last = now
-        return f'refused a joint_commands message: {reason} ({self.count} refused so far)'
+        return f'{self.prefix}{reason} ({self.count} refused so far)'

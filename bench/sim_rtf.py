@@ -24,7 +24,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_sim.config import TwinConfig
 from worm_sim.pacing import Pacer
 from worm_sim.twin import TwinCore

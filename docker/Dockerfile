@@ -44,6 +44,7 @@ RUN userdel --remove ubuntu 2>/dev/null || true \
 # The two pip keys are installed below instead: pybullet from the wheel built above, rosbags
 # within worm's version range.
 COPY --chown=worm:worm src/worm_msgs/package.xml src/worm_msgs/
+COPY --chown=worm:worm src/worm_description/package.xml src/worm_description/
 COPY --chown=worm:worm src/worm_common/package.xml src/worm_common/
 COPY --chown=worm:worm src/worm_gait/package.xml src/worm_gait/
 COPY --chown=worm:worm src/worm_control/package.xml src/worm_control/

@@ -12,7 +12,7 @@ import time
 from typing import Any
 
 from tests.support import Proc, ProcessGroup, WORM
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 
 
 PROBE = Path(__file__).parent / 'nodes' / 'system_probe.py'

@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from tests.support import collect, executable, json_records, Proc, ProcessGroup
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_driver.bus_msgs import PARAMETERS
 from worm_driver.mapping import JointMapping
 

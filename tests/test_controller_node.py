@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from tests.support import collect, json_records, Proc, ProcessGroup
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 
 
 NODES = Path(__file__).parent / 'nodes'

@@ -1,4 +1,9 @@
-"""Every pure core imports with rclpy and cyclonedds unavailable; the runtime says why it can't."""
+"""
+The layers: description ← cores ← runtime/nodes.
+
+Every pure core imports with rclpy and cyclonedds unavailable, and the cores of gait, control,
+sim and driver import without the runtime (worm_common) at all; the runtime says why it can't.
+"""
 
 from __future__ import annotations
 
@@ -26,9 +31,17 @@ sys.meta_path.insert(0, Block())
 '''
 
 
-def _core_modules() -> list[str]:
+#: Node glue beside the cores: node files, their message/parameter glue, CLI verbs.
+GLUE_SUFFIXES = ('_node', '_msgs', '_params', '_main')
+#: Packages whose cores build on worm_description alone.
+LAYERED = ('worm_gait', 'worm_control', 'worm_sim', 'worm_driver')
+
+
+def _core_modules(packages: tuple[str, ...] | None = None) -> list[str]:
     names = []
     for pkg_dir in sorted(SRC.iterdir()):
+        if packages is not None and pkg_dir.name not in packages:
+            continue
         package = pkg_dir / pkg_dir.name
         if not (package / '__init__.py').is_file():
             continue
@@ -49,6 +62,33 @@ def test_every_core_module_imports_without_rclpy_and_cyclonedds() -> None:
                             timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == 'ok'
+
+
+def _is_glue(module: str) -> bool:
+    parts = module.split('.')
+    return (parts[-1].endswith(GLUE_SUFFIXES) or 'verbs' in parts
+            or parts[-2:] == ['virtual', 'cli'])
+
+
+def test_cores_import_without_the_runtime() -> None:
+    modules = [m for m in _core_modules(LAYERED) if not _is_glue(m)]
+    assert len(modules) > 40
+    blocker = BLOCKER.replace("('rclpy', 'cyclonedds')", "('rclpy', 'cyclonedds', 'worm_common')")
+    code = blocker + ''.join(f'import {m}\n' for m in modules) + "print('ok')"
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == 'ok'
+
+
+def test_description_depends_on_nothing_of_ours() -> None:
+    code = (BLOCKER.replace("('rclpy', 'cyclonedds')",
+                            "('rclpy', 'cyclonedds', 'worm_common', 'worm_gait', 'scipy')")
+            + 'import worm_description.robot, worm_description.errors, worm_description.health\n'
+            + "print('ok')")
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.stdout.strip() == 'ok', result.stderr
 
 
 @pytest.mark.parametrize(('forced', 'expected'), [

@@ -16,7 +16,7 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from tests.support import Proc, ProcessGroup
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
 from worm_gait.planner import GaitPlanner
 from worm_gait.planner_types import Action, GaitRequest, PlannerState

@@ -7,6 +7,7 @@
   <maintainer email="worm-robot@users.noreply.github.com">Worm robot developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>worm_description</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>

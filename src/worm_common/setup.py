@@ -41,6 +41,7 @@ setup(
     package_data={package_name: ['py.typed']},
     cmdclass={'build_py': BuildWithInterfaces},
     install_requires=[
+        'worm_description',
         'cyclonedds>=11.0.1,<12',
         'rosbags>=0.11,<0.12',
         'numpy>=1.26,<3',

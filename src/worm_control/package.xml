@@ -7,6 +7,8 @@
   <maintainer email="worm-robot@users.noreply.github.com">Worm robot developers</maintainer>
   <license>Apache-2.0</license>
 
+  <depend>worm_description</depend>
+  <!-- the node and its `worm` verb only; the cores need worm_description alone -->
   <exec_depend>worm_common</exec_depend>
   <exec_depend>worm_gait</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

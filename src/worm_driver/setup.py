@@ -25,8 +25,9 @@ setup(
         _share('config', '*.yaml'),
     ],
     package_data={package_name: ['py.typed']},
-    install_requires=['worm_common', 'pyserial>=3.5,<4'],
-    extras_require={'test': ['pytest', 'hypothesis']},
+    install_requires=['worm_description', 'pyserial>=3.5,<4'],
+    # The node (and the `worm` verb) need the runtime; the cores need only worm_description.
+    extras_require={'node': ['worm_common'], 'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

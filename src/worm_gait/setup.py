@@ -25,8 +25,10 @@ setup(
         _share('config', '*.yaml'),
     ],
     package_data={package_name: ['py.typed']},
-    install_requires=['worm_common', 'numpy>=1.26,<3', 'scipy>=1.10,<2', 'matplotlib>=3.6,<4'],
-    extras_require={'test': ['pytest', 'hypothesis']},
+    install_requires=['worm_description', 'numpy>=1.26,<3', 'scipy>=1.10,<2',
+                      'matplotlib>=3.6,<4'],
+    # The node (and the `worm` verb) need the runtime; the cores need only worm_description.
+    extras_require={'node': ['worm_common'], 'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

@@ -26,9 +26,10 @@ setup(
         _share('urdf', '*.urdf'),
     ],
     package_data={package_name: ['py.typed']},
-    install_requires=['worm_common', 'worm_gait', 'numpy>=1.26,<3', 'pybullet>=3.2.6,<3.3',
+    install_requires=['worm_description', 'worm_gait', 'numpy>=1.26,<3', 'pybullet>=3.2.6,<3.3',
                       'pyyaml'],
-    extras_require={'test': ['pytest', 'hypothesis']},
+    # The node (and the `worm` verb) need the runtime; the cores need only worm_description.
+    extras_require={'node': ['worm_common'], 'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',

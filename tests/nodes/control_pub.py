@@ -13,7 +13,7 @@ import sys
 
 from worm_common import messages, ros
 from worm_common.node_main import spin_node
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 
 
 class ControlPub(ros.Node):

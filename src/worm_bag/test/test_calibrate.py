@@ -26,7 +26,7 @@ from worm_bag.errors import (
 )
 from worm_bag.verbs import bag as bag_verb
 from worm_common.interfaces import typestore
-from worm_common.robot import default_robot, RAD_PER_UNIT
+from worm_description.robot import default_robot, RAD_PER_UNIT
 from worm_gait.cycle import plan_cycle
 from worm_sim.config import TwinConfig
 from worm_sim.twin import TwinCore

@@ -24,7 +24,7 @@ from worm_bag.reader import (
     ODOMETRY,
     read_bag,
 )
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 
 
 __all__ = ['CalibrationData', 'WindowOptions', 'load_calibration_data']

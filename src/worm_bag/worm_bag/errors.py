@@ -1,6 +1,6 @@
 """Typed errors of worm_bag."""
 
-from worm_common.errors import WormError
+from worm_description.errors import WormError
 
 
 __all__ = ['BagError', 'BagWriteError', 'BagClosedError', 'BagTopicError', 'BagReadError',

@@ -1,15 +1,10 @@
-"""Typed errors of worm_common."""
+"""Typed errors of worm_common (the runtime); the base errors come from worm_description."""
+
+from worm_description.errors import ParameterError, WormError
+
 
 __all__ = ['WormError', 'ParameterError', 'RuntimeBackendError', 'NameValidationError',
            'ArgumentError', 'InterfaceError', 'LaunchError']
-
-
-class WormError(Exception):
-    """Base of every error this project raises on purpose."""
-
-
-class ParameterError(WormError, ValueError):
-    """A parameter value is invalid; the message names it and says why."""
 
 
 class RuntimeBackendError(WormError):

@@ -20,4 +20,4 @@
     integral_limit: 0.0     # |integral term| limit (pid, fpid); 0 = none
     stale_timeout: 0.5      # joint_states older than this [s] hold the last command
     use_model: true         # smc in torque mode: τ_eq from the chain model
-    # joint_names: [...]    # read-only; default: worm_common.robot (joint_1 at the head)
+    # joint_names: [...]    # read-only; default: worm_description.robot (joint_1 at the head)

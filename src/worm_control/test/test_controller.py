@@ -4,10 +4,10 @@ import re
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
 from worm_control.config import ControllerConfig, validate_update
 from worm_control.controller import Controller
 from worm_control.errors import ConfigError, InputError
+from worm_description.robot import default_robot
 
 
 NAMES = default_robot().joint_names

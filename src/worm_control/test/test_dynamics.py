@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from worm_common.robot import default_robot
 from worm_control.dynamics import ChainParameters, JointModel, lagrange, screw
 from worm_control.errors import ModelError
+from worm_description.robot import default_robot
 
 
 ROBOT = ChainParameters.from_robot(default_robot())

@@ -8,8 +8,8 @@ import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 import pytest
 
-from worm_common.robot import default_robot
 from worm_control.dynamics import ChainParameters, lagrange, screw
+from worm_description.robot import default_robot
 from worm_sim.urdf import robot_urdf
 
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass, fields, replace
 import math
 from typing import Any
 
-from worm_common.robot import default_robot, RobotParameters
 from worm_control.errors import ConfigError
+from worm_description.robot import default_robot, RobotParameters
 
 
 __all__ = ['ControllerConfig', 'LAW_NAMES', 'MODES', 'PER_JOINT', 'validate_update']

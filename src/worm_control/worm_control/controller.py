@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters
 from worm_control.config import ControllerConfig
 from worm_control.dynamics import ChainParameters, JointModel
 from worm_control.errors import ConfigError, InputError
 from worm_control.laws import FPID, Law, LawInput, PD, PID, SMC
+from worm_description.robot import default_robot, RobotParameters
 
 
 __all__ = ['ControlOutput', 'Controller', 'build_law']

@@ -18,10 +18,10 @@ from typing import Any
 
 from worm_common import messages, ros
 from worm_common.node_main import spin_node
-from worm_common.robot import default_robot
 from worm_control.config import ControllerConfig
 from worm_control.controller import Controller, ControlOutput
 from worm_control.errors import ConfigError, ControlError, InputError
+from worm_description.robot import default_robot
 
 
 __all__ = ['ControllerNode', 'main', 'PARAMETERS']

@@ -1,6 +1,6 @@
 """Typed errors of worm_control."""
 
-from worm_common.errors import WormError
+from worm_description.errors import WormError
 
 
 __all__ = ['ConfigError', 'ControlError', 'InputError', 'ModelError']

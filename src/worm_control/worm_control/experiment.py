@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters
 from worm_control.dynamics import ChainParameters, JointModel
 from worm_control.errors import ConfigError
 from worm_control.laws import FPID, Law, PD, PID, SMC
 from worm_control.metrics import run_metrics, RunMetrics
 from worm_control.servo_model import ServoModel, ServoModelParameters
 from worm_control.simulate import simulate_servo, simulate_torque, Trajectory
+from worm_description.robot import default_robot, RobotParameters
 
 
 __all__ = ['HARDWARE_GAINS', 'LAWS', 'THESIS_GAINS', 'CompareConfig', 'CompareResult',

@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from worm_common.robot import RAD_PER_UNIT, RobotParameters
 from worm_control.errors import ConfigError, InputError
 from worm_control.laws.base import check_dt
+from worm_description.robot import RAD_PER_UNIT, RobotParameters
 
 
 __all__ = ['ServoModel', 'ServoModelParameters']

@@ -1,5 +1,5 @@
 # Parameters of the LX-16A bus node (worm_driver bus), with their defaults. Per-joint values come
-# from worm_common.robot (thesis homes); `worm bus calibrate-home -o FILE` writes ids and homes.
+# from worm_description.robot (thesis homes); `worm bus calibrate-home -o FILE` writes ids and homes.
 # ros2 run worm_driver bus --ros-args -r __ns:=/worm --params-file config/bus.yaml
 # All may change while the node runs (a new port or baud reconnects) but ids and joint_names.
 /**/bus:                    # any namespace (a bare "bus" would match only /bus)

@@ -4,7 +4,7 @@ import time
 
 import pytest
 
-from worm_common.robot import RAD_PER_UNIT
+from worm_description.robot import RAD_PER_UNIT
 from worm_driver.driver import BusDriver, DriverState, JointStateSample
 from worm_driver.errors import CommandError, MappingError
 from worm_driver.health import Level

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from worm_common.robot import default_robot, RAD_PER_UNIT
+from worm_description.robot import default_robot, RAD_PER_UNIT
 from worm_driver.errors import MappingError
 from worm_driver.mapping import JointMap, JointMapping
 

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from worm_common.robot import RAD_PER_UNIT
+from worm_description.robot import RAD_PER_UNIT
 from worm_driver.driver import BusDriver, JointStateSample
 from worm_driver.errors import DriverConfigError, MappingError, ReconfigureError
 from worm_driver.virtual import VirtualBus

@@ -2,7 +2,7 @@
 Every parameter of the bus node, as one frozen dataclass validated in ``__post_init__``.
 
 Per-joint defaults (names, servo IDs, homes, directions, limits) come from
-``worm_common.robot``; temperature and voltage thresholds from its ``ServoSpec``.
+``worm_description.robot``; temperature and voltage thresholds from its ``ServoSpec``.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from enum import Enum
 import math
 from typing import Any
 
-from worm_common.errors import ParameterError
-from worm_common.robot import default_robot, RobotParameters, ServoSpec
+from worm_description.errors import ParameterError
+from worm_description.robot import default_robot, RobotParameters, ServoSpec
 from worm_driver.bus import BusSettings, EchoMode
 from worm_driver.errors import DriverConfigError, ReconfigureError
 from worm_driver.health import HealthLimits

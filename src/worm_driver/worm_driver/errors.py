@@ -8,7 +8,7 @@ cannot become servo units), ``DriverConfigError`` (a parameter is invalid; its
 (the virtual bus was misused). Every message names the offending value.
 """
 
-from worm_common.errors import ParameterError, WormError
+from worm_description.errors import ParameterError, WormError
 
 
 __all__ = [

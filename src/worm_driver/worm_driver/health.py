@@ -8,34 +8,12 @@ Each rule takes a status snapshot and thresholds and returns a :class:`Health`: 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
+
+from worm_description.health import Health, Level
 
 
 __all__ = ['BusStatus', 'Health', 'HealthLimits', 'Level', 'ServoStatus', 'bus_health',
            'servo_health']
-
-
-class Level(IntEnum):
-    """diagnostic_msgs/DiagnosticStatus levels."""
-
-    OK = 0
-    WARN = 1
-    ERROR = 2
-    STALE = 3
-
-
-@dataclass(frozen=True)
-class Health:
-    """One diagnostic status: name, level, message and key/values."""
-
-    name: str
-    level: Level
-    message: str
-    values: tuple[tuple[str, str], ...] = ()
-
-    def as_dict(self) -> dict[str, str]:
-        """The key/values as a dict."""
-        return dict(self.values)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import logging
 import math
 
-from worm_common.robot import default_robot, RAD_PER_UNIT, RobotParameters
+from worm_description.robot import default_robot, RAD_PER_UNIT, RobotParameters
 from worm_driver.errors import CommandError, MappingError
 
 
@@ -69,7 +69,7 @@ class JointMapping:
 
     @classmethod
     def from_robot(cls, robot: RobotParameters | None = None, clamp: bool = False) -> JointMapping:
-        """Mapping of ``robot`` (default: worm_common.robot's defaults)."""
+        """Mapping of ``robot`` (default: worm_description.robot's defaults)."""
         robot = robot or default_robot()
         maps = []
         for joint in robot.joints:

@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import math
 
-from worm_common.robot import RAD_PER_UNIT, ServoSpec
+from worm_description.robot import RAD_PER_UNIT, ServoSpec
 from worm_driver.config import DriverConfig
 from worm_driver.health import ServoStatus
 from worm_driver.protocol import BROADCAST_ID, Command

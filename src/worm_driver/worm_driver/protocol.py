@@ -4,7 +4,8 @@ The Hiwonder LX-16A serial bus protocol: commands, frames, fields and units.
 A frame is ``55 55 | ID | Len | Cmd | params | Chk`` with ``Len = len(params) + 3`` and
 ``Chk = ~(ID + Len + Cmd + sum(params)) & 0xFF``; 16-bit fields are little-endian. Each command
 has a request layout (what the host sends) and, for reads, a reply layout (what the servo sends
-back with its own ID). Positions are units of 0.24 degrees (``worm_common.robot.DEG_PER_UNIT``).
+back with its own ID). Positions are units of 0.24 degrees
+(``worm_description.robot.DEG_PER_UNIT``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from enum import IntEnum, IntFlag
 import math
 import struct
 
-from worm_common.robot import DEG_PER_UNIT, RAD_PER_UNIT
+from worm_description.robot import DEG_PER_UNIT, RAD_PER_UNIT
 from worm_driver.errors import ChecksumError, FrameError, ImplausibleReplyError, ProtocolError
 
 

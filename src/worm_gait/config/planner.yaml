@@ -4,7 +4,7 @@
   ros__parameters:
     rate: 50.0              # joint_setpoints rate [Hz]
     status_rate: 5.0        # periodic gait/status rate [Hz]; also sent on every change
-    # joint_names: [...]   # default: worm_common.robot (joint_1 at the head ... joint_N)
+    # joint_names: [...]   # default: worm_description.robot (joint_1 at the head ... joint_N)
     trajectory: cubic       # cubic (thesis eq. 4.49) or quintic
     transition: joint       # joint (thesis: uniform) or anchored (docs/gait.md)
     stop_time: 1.0          # least duration of a return home [s]

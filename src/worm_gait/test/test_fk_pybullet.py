@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.kinematics import FkMethod, forward_kinematics, link_poses
 
 

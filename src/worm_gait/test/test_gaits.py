@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.errors import GaitParameterError
 from worm_gait.gaits import (
     cycle_poses,

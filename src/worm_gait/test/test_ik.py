@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.errors import GaitParameterError
 from worm_gait.ik import hump_angle, max_step_length, solve_step, step_length
 from worm_gait.table import reproduce_table, TABLE_6_1

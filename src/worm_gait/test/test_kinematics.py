@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.errors import KinematicsError
 from worm_gait.gaits import pose_a, pose_b
 from worm_gait.kinematics import (

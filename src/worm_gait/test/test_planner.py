@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
 from worm_gait.errors import GaitParameterError
 from worm_gait.gaits import Direction, pose_a

@@ -9,7 +9,7 @@ import re
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
 from worm_gait.gaits import Direction, pose_a, pose_b
 from worm_gait.ik import solve_step

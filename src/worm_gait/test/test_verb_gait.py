@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
 from worm_gait.errors import GaitParameterError
 from worm_gait.plotting import head_positions, plot_cycle

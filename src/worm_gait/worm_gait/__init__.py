@@ -1,5 +1,1 @@
 """Kinematics, inverse kinematics, metachronal gaits, trajectories and the planner node."""
-
-# First: worm_common installs the start-up signal guard before anything else is imported
-# (a SIGINT while this package imports ends the process without a traceback).
-import worm_common  # noqa: F401

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_gait.gaits import cycle_poses, Direction, KeyPose, phase_names
 from worm_gait.ik import solve_step
 from worm_gait.trajectory import Phase, Profile, Segment, Trajectory

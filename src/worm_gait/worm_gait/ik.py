@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_gait.errors import GaitParameterError
 from worm_gait.gaits import hump_poses
 

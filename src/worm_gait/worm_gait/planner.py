@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_gait.cycle import check_speed, CyclePlan, plan_cycle
 from worm_gait.errors import GaitParameterError
 from worm_gait.planner_types import (

@@ -15,9 +15,9 @@ import math
 from typing import Any
 
 from worm_common import messages, ros
-from worm_common.errors import ParameterError
 from worm_common.node_main import spin_node
-from worm_common.robot import default_robot
+from worm_description.errors import ParameterError
+from worm_description.robot import default_robot
 from worm_gait.errors import GaitError, GaitParameterError
 from worm_gait.planner import GaitPlanner
 from worm_gait.planner_types import Action, GaitRequest, PlannerState, PlannerStatus

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_gait.cycle import CyclePlan
 from worm_gait.errors import GaitParameterError
 from worm_gait.gaits import Direction, displacement_per_cycle

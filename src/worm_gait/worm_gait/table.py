@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass
 import math
 from typing import Any
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_gait.ik import hump_angle, solve_step
 
 

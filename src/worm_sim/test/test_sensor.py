@@ -4,7 +4,7 @@ import shutil
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_sim.errors import SimConfigError
 from worm_sim.scene import Box, Scene, wall
 from worm_sim.sensor import (

@@ -6,7 +6,7 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 import pytest
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_sim.urdf import box_inertia, FRAME_MASS, robot_urdf, source_urdf_path, write_urdf
 
 

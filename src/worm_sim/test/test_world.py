@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_sim.errors import SceneError, SimConfigError
 from worm_sim.scene import Box, ground_mu, resolve_surface, Scene, wall
 from worm_sim.servo import ServoConfig

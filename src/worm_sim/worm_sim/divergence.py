@@ -13,25 +13,16 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import IntEnum
 import math
 
 import numpy as np
 
+from worm_description.health import Level
 from worm_sim.errors import SimConfigError
 
 
-__all__ = ['DiagnosticLevel', 'DivergenceMonitor', 'DivergenceReport', 'divergence_health',
+__all__ = ['DivergenceMonitor', 'DivergenceReport', 'divergence_health',
            'estimate_lag']
-
-
-class DiagnosticLevel(IntEnum):
-    """diagnostic_msgs/DiagnosticStatus levels."""
-
-    OK = 0
-    WARN = 1
-    ERROR = 2
-    STALE = 3
 
 
 @dataclass(frozen=True)
@@ -46,21 +37,21 @@ class DivergenceReport:
     max_all: float
     lag: float
     samples: int
-    level: DiagnosticLevel
+    level: Level
     message: str
 
 
 def divergence_health(rms_all: float, max_all: float, threshold: float,
-                      samples: int) -> tuple[DiagnosticLevel, str, dict[str, str]]:
+                      samples: int) -> tuple[Level, str, dict[str, str]]:
     """Level, message and key/values: WARN when the window's RMS error exceeds ``threshold``."""
     values = {'rms_rad': f'{rms_all:.5f}', 'max_rad': f'{max_all:.5f}',
               'threshold_rad': f'{threshold:.5f}', 'samples': str(samples)}
     if samples == 0:
-        return DiagnosticLevel.STALE, 'no measured joint states yet', values
+        return Level.STALE, 'no measured joint states yet', values
     if rms_all > threshold:
-        return (DiagnosticLevel.WARN,
+        return (Level.WARN,
                 f'twin diverges: RMS {rms_all:.4f} rad > {threshold:.4f} rad', values)
-    return DiagnosticLevel.OK, f'twin follows: RMS {rms_all:.4f} rad', values
+    return Level.OK, f'twin follows: RMS {rms_all:.4f} rad', values
 
 
 def estimate_lag(times: np.ndarray, twin: np.ndarray, measured: np.ndarray,

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters, Surface, SURFACES
+from worm_description.robot import default_robot, RobotParameters, Surface, SURFACES
 from worm_gait.cycle import plan_cycle
 from worm_gait.gaits import shift_extension
 from worm_gait.transitions import Transition

@@ -1,9 +1,9 @@
 """
 What the robot stands on and runs into: the ground surface and box obstacles.
 
-A surface is a Table 6.2 preset (``worm_common.robot.SURFACES``) or any Coulomb μ; PyBullet has a
-single sliding coefficient, so the world uses μk by default and μs as a sensitivity run. A scene
-is a tuple of boxes (walls are long boxes), built from dataclasses, a dict or YAML.
+A surface is a Table 6.2 preset (``worm_description.robot.SURFACES``) or any Coulomb μ; PyBullet
+has a single sliding coefficient, so the world uses μk by default and μs as a sensitivity run.
+A scene is a tuple of boxes (walls are long boxes), built from dataclasses, a dict or YAML.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from typing import Any, Literal
 
 import yaml
 
-from worm_common.errors import ParameterError
-from worm_common.robot import Surface
-from worm_common.robot import surface as preset_surface
+from worm_description.errors import ParameterError
+from worm_description.robot import Surface
+from worm_description.robot import surface as preset_surface
 from worm_sim.errors import SceneError
 
 

@@ -30,7 +30,7 @@ from typing import Sequence
 
 import numpy as np
 
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.robot import default_robot, RobotParameters
 from worm_sim.config import ControlKind, TwinConfig, TwinMode
 from worm_sim.divergence import DivergenceMonitor, DivergenceReport
 from worm_sim.errors import CommandError, ModeError

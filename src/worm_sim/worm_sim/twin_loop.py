@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import math
 import time
 
-from worm_sim.divergence import DiagnosticLevel
+from worm_description.health import Level
 from worm_sim.errors import SimConfigError
 
 
@@ -168,7 +168,7 @@ class TickLoop:
 
 
 def loop_health(stats: LoopStats, real_time: bool, refused: int = 0, last_refusal: str = '',
-                error: str = '') -> tuple[DiagnosticLevel, str, dict[str, str]]:
+                error: str = '') -> tuple[Level, str, dict[str, str]]:
     """Level, message and key/values of the simulation loop over one window."""
     values = {
         'real_time': str(real_time).lower(),
@@ -186,10 +186,10 @@ def loop_health(stats: LoopStats, real_time: bool, refused: int = 0, last_refusa
     }
     rtf = f'real-time factor {stats.real_time_factor:.2f}'
     if error:
-        return DiagnosticLevel.ERROR, error, values
+        return Level.ERROR, error, values
     if real_time and not pace(stats, real_time).keeping_time:
-        return (DiagnosticLevel.WARN,
+        return (Level.WARN,
                 f'falling behind real time: {rtf}, {stats.dropped:.3f} s dropped', values)
     if refused:
-        return DiagnosticLevel.WARN, f'{refused} input message(s) refused: {last_refusal}', values
-    return DiagnosticLevel.OK, f'running, {rtf}', values
+        return Level.WARN, f'{refused} input message(s) refused: {last_refusal}', values
+    return Level.OK, f'running, {rtf}', values

@@ -22,8 +22,9 @@ from typing import Any
 from worm_common import messages, ros
 from worm_common.node_main import spin_node
 from worm_common.refusals import RefusalLog
+from worm_description.health import Level
 from worm_sim.config import ControlKind, TwinMode
-from worm_sim.divergence import DiagnosticLevel, divergence_health
+from worm_sim.divergence import divergence_health
 from worm_sim.errors import CommandError, SimConfigError, SimError
 from worm_sim.twin import TwinCore, TwinOutput
 from worm_sim.twin_loop import loop_health, Pace, pace, TickLoop
@@ -223,9 +224,9 @@ class TwinNode(ros.Node):
         level, text, values = divergence_health(report.rms_all, report.max_all,
                                                 c.divergence_threshold, report.samples)
         if report.samples and age > c.divergence_window:
-            level, text = DiagnosticLevel.STALE, f'no measured joint_states for {age:.1f} s'
+            level, text = Level.STALE, f'no measured joint_states for {age:.1f} s'
         elif not self._pace.keeping_time:
-            level, text = DiagnosticLevel.WARN, ('the twin is behind real time (real-time factor '
+            level, text = Level.WARN, ('the twin is behind real time (real-time factor '
                                                  f'{self._pace.real_time_factor:.2f}): no valid '
                                                  'comparison')
         values = {**values, 'lag_s': f'{report.lag:.3f}', 'window_s': f'{c.divergence_window:g}'}

@@ -16,8 +16,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from worm_common.errors import ParameterError
-from worm_common.robot import default_robot, RobotParameters
+from worm_description.errors import ParameterError
+from worm_description.robot import default_robot, RobotParameters
 from worm_sim.config import TwinConfig, TwinMode
 from worm_sim.errors import SimConfigError
 from worm_sim.sensor import RangeSensorConfig

@@ -18,7 +18,7 @@ from types import TracebackType
 import numpy as np
 import pybullet
 
-from worm_common.robot import default_robot, RobotParameters, Surface
+from worm_description.robot import default_robot, RobotParameters, Surface
 from worm_sim.client import connect
 from worm_sim.errors import ModelError, SimConfigError
 from worm_sim.scene import Box, FrictionUse, ground_mu, Scene

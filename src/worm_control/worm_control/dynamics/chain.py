@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from worm_common.robot import RobotParameters
 from worm_control.errors import ModelError
+from worm_description.robot import RobotParameters
 
 
 __all__ = ['ChainParameters']

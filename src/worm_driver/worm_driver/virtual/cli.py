@@ -14,8 +14,8 @@ from collections.abc import Sequence
 import signal
 import sys
 
-from worm_common.errors import WormError
 from worm_common.rosargs import remove_ros_args
+from worm_description.errors import WormError
 from worm_driver.verbs.bus import register
 
 

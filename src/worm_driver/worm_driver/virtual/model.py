@@ -4,7 +4,7 @@ One virtual LX-16A servo: the state behind every command, advanced by an injecte
 Model (choices where the manufacturer is silent are marked *assumed*):
 
 - Moves run at uniform speed over the commanded time but never faster than the rated speed
-  (``worm_common.robot.ServoSpec.max_speed``); targets are clamped to the angle limits. A move
+  (``worm_description.robot.ServoSpec.max_speed``); targets are clamped to the angle limits. A move
   starts from where the shaft is when it is commanded (MOVE_TIME_WRITE) or started (MOVE_START).
 - POS_READ reports the position in the commanded frame; the shaft sits ``offset`` units away
   (``physical``). A move loads the motor (*assumed*); power-up is unloaded (manual: default 0).
@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 
-from worm_common.robot import RAD_PER_UNIT, ServoSpec
+from worm_description.robot import RAD_PER_UNIT, ServoSpec
 from worm_driver.protocol import Command, encode_frame, Frame, pack_params, ServoMode
 
 

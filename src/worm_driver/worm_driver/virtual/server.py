@@ -30,7 +30,7 @@ import signal
 import threading
 import time
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_driver.errors import EmulatorError
 from worm_driver.protocol import BROADCAST_ID, Command, Frame, MAX_ID
 from worm_driver.reader import FrameKind, FrameReader

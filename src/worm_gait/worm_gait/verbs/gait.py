@@ -13,7 +13,7 @@ import json
 import math
 import sys
 
-from worm_common.robot import default_robot
+from worm_description.robot import default_robot
 from worm_gait.cycle import min_phase_time, plan_cycle
 from worm_gait.gaits import Direction, displacement_upper_bound
 from worm_gait.ik import solve_step

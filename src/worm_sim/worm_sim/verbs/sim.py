@@ -1,7 +1,7 @@
 """
 ``worm sim``: the robot's URDF and the thesis' simulation experiments.
 
-- ``worm sim urdf [--out F]``: regenerate the URDF from ``worm_common.robot`` (default: the
+- ``worm sim urdf [--out F]``: regenerate the URDF from ``worm_description.robot`` (default: the
   checked-in ``src/worm_sim/urdf/worm.urdf``; ``--out -`` prints it).
 - ``worm sim surfaces [--step M] [--cycles N] [--transition T] [--json]``: Table 6.2 in the sim.
 - ``worm sim steps [--surface S] [--cycles N] [--transition T] [--servo-range] [--json]``:
@@ -83,7 +83,7 @@ def _surfaces(args: argparse.Namespace) -> int:
 
 
 def _steps(args: argparse.Namespace) -> int:
-    from worm_common.robot import default_robot
+    from worm_description.robot import default_robot
     from worm_sim.experiments import mean_abs_error, steps_table
     robot = default_robot()
     if args.servo_range:
@@ -147,7 +147,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     """Add ``worm sim`` and its sub-commands."""
     parser = subparsers.add_parser('sim', help='PyBullet twin: URDF and the thesis experiments')
     sub = parser.add_subparsers(dest='sim_command', metavar='COMMAND', required=True)
-    urdf = sub.add_parser('urdf', help='regenerate the URDF from worm_common.robot')
+    urdf = sub.add_parser('urdf', help='regenerate the URDF from worm_description.robot')
     urdf.add_argument('--out', default=None,
                       help='output file (default: src/worm_sim/urdf/worm.urdf; - for stdout)')
     urdf.set_defaults(func=_urdf)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from typing import Any
 
-from worm_common.errors import ParameterError
+from worm_description.errors import ParameterError
 
 
 __all__ = [

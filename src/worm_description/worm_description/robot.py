@@ -231,8 +231,8 @@ class RobotParameters:
                 raise ParameterError(
                     f'{key} has {len(seq)} values for {len(joints)} joints: {seq}')
             joints = [replace(j, **{attr: v}) for j, v in zip(joints, seq, strict=True)]
-        return replace(self, joints=tuple(joints),
-                       **{k: float(values[k]) for k in scalars if k in values})
+        changes: dict[str, Any] = {k: float(values[k]) for k in scalars if k in values}
+        return replace(self, joints=tuple(joints), **changes)
 
 
 def default_robot() -> RobotParameters:

@@ -9,7 +9,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from tests.support import ProcessGroup
-from worm_common.interfaces import typestore
+from worm_common.typestore import typestore
 
 
 NODES = Path(__file__).parent / 'nodes'

@@ -115,7 +115,7 @@ def test_ros2_cli_sees_a_dds_backend_node_and_echoes_its_topic(procs: ProcessGro
 
 def test_type_hashes_equal_the_ones_rosidl_generated() -> None:
     from worm_common.dds.typesupport import type_hash
-    from worm_common.interfaces import WORM_MSGS
+    from worm_common.typestore import WORM_MSGS
     prefixes = os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
     found = 0
     for name in WORM_MSGS:

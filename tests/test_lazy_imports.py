@@ -18,9 +18,9 @@ verbs = sorted(parser._subparsers._group_actions[0].choices)
 for verb in verbs:
     with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):
         parser.parse_args([verb, '--help'])
-from worm_common import interfaces
+from worm_common import typestore as store
 print(json.dumps({'verbs': verbs, 'modules': sorted(sys.modules),
-                  'typestore_built': interfaces.typestore.cache_info().currsize > 0}))
+                  'typestore_built': store.typestore.cache_info().currsize > 0}))
 '''
 
 

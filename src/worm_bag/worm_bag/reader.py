@@ -18,7 +18,7 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
 from worm_bag.errors import BagReadError, MessageTypeError, MissingTopicError
-from worm_common.interfaces import typestore
+from worm_common.typestore import typestore
 
 
 __all__ = ['BagData', 'ControllerSeries', 'GaitSeries', 'JointSeries', 'OdomSeries', 'read_bag']

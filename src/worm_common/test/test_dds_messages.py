@@ -12,7 +12,7 @@ from rosbags.typesys.base import Nodetype
 from worm_common.dds.cdr import codec
 from worm_common.dds.typesupport import message_class, type_hash
 from worm_common.errors import InterfaceError
-from worm_common.interfaces import typestore, WORM_MSGS
+from worm_common.typestore import typestore, WORM_MSGS
 
 
 PUBLISHED = [

@@ -12,7 +12,7 @@ import importlib
 from typing import Any
 
 from worm_common import ros
-from worm_common.interfaces import normalize_type_name
+from worm_common.typestore import normalize_type_name
 
 
 __all__ = ['CLASSES', 'diagnostic_level', 'get']

@@ -19,7 +19,7 @@ from typing import Any
 
 from rosbags.typesys.base import Nodetype
 
-from worm_common.interfaces import typestore
+from worm_common.typestore import typestore
 
 
 __all__ = ['Codec', 'codec']

@@ -24,7 +24,7 @@ from cyclonedds.topic import Topic
 
 from worm_common.dds.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_cyclone
 from worm_common.dds.typesupport import message_class, type_hash
-from worm_common.interfaces import normalize_type_name
+from worm_common.typestore import normalize_type_name
 
 
 __all__ = ['Graph', 'NodeEntry']

@@ -20,7 +20,7 @@ from rosbags.typesys.base import Nodetype
 from rosbags.typesys.store import Typestore
 
 from worm_common.errors import InterfaceError
-from worm_common.interfaces import dds_type_name, normalize_type_name, typestore
+from worm_common.typestore import dds_type_name, normalize_type_name, typestore
 
 
 __all__ = ['message_class', 'ros_type_name', 'type_hash']

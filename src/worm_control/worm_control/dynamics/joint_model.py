@@ -61,12 +61,13 @@ class JointModel:
         rigid = lagrange.joint_inverse_dynamics(
             self.chain, q, qd, np.zeros_like(q), self.base_pitch, self.coriolis_on,
             self.gravity_on)
-        return rigid + self._b * qd
+        return np.asarray(rigid + self._b * qd)
 
     def inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """τ = M q̈ + h."""
         m = self.mass_matrix(q)
-        return np.einsum('...ij,...j->...i', m, self.check('qdd', qdd)) + self.bias(q, qd)
+        tau = np.einsum('...ij,...j->...i', m, self.check('qdd', qdd)) + self.bias(q, qd)
+        return np.asarray(tau)
 
     def forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """q̈ = M⁻¹ (τ − h)."""

@@ -54,25 +54,25 @@ def mass_matrix(chain: ChainParameters, phi: np.ndarray) -> np.ndarray:
     a, _ = coefficients(chain)
     phi = np.asarray(phi, float)
     diff = phi[..., :, None] - phi[..., None, :]
-    return a * np.cos(diff) + _inertia(chain)
+    return np.asarray(a * np.cos(diff) + _inertia(chain))
 
 
 def coriolis(chain: ChainParameters, phi: np.ndarray) -> np.ndarray:
     """C(φ) of eq. 4.11, the matrix that multiplies φ̇² element-wise, shape (..., N, N)."""
     a, _ = coefficients(chain)
     phi = np.asarray(phi, float)
-    return a * np.sin(phi[..., :, None] - phi[..., None, :])
+    return np.asarray(a * np.sin(phi[..., :, None] - phi[..., None, :]))
 
 
 def coriolis_matrix(chain: ChainParameters, phi: np.ndarray, phid: np.ndarray) -> np.ndarray:
     """Christoffel-consistent C̃(φ, φ̇) with C̃ φ̇ = C φ̇² and Ṁ − 2C̃ skew-symmetric."""
-    return coriolis(chain, phi) * np.asarray(phid, float)[..., None, :]
+    return np.asarray(coriolis(chain, phi) * np.asarray(phid, float)[..., None, :])
 
 
 def gravity_vector(chain: ChainParameters, phi: np.ndarray) -> np.ndarray:
     """G(φ) = ∂V/∂φ (eq. 4.12 derived), shape (..., N)."""
     _, b = coefficients(chain)
-    return chain.gravity * b * np.cos(np.asarray(phi, float))
+    return np.asarray(chain.gravity * b * np.cos(np.asarray(phi, float)))
 
 
 def torque_map(n: int) -> np.ndarray:
@@ -112,14 +112,14 @@ def tip_generalized_force(chain: ChainParameters, phi: np.ndarray,
     """
     phi = np.asarray(phi, float)
     length = chain.arrays()[1]
-    return length * (force_xz[0] * np.sin(phi) + force_xz[1] * np.cos(phi))
+    return np.asarray(length * (force_xz[0] * np.sin(phi) + force_xz[1] * np.cos(phi)))
 
 
 def joint_mass_matrix(chain: ChainParameters, q: np.ndarray,
                       base_pitch: float = 0.0) -> np.ndarray:
     """Joint-space mass matrix Sᵀ M(φ) S, shape (..., N, N)."""
     s = selector(chain.n)
-    return s.T @ mass_matrix(chain, to_absolute(q, base_pitch)) @ s
+    return np.asarray(s.T @ mass_matrix(chain, to_absolute(q, base_pitch)) @ s)
 
 
 def joint_inverse_dynamics(chain: ChainParameters, q: np.ndarray, qd: np.ndarray,
@@ -135,4 +135,4 @@ def joint_inverse_dynamics(chain: ChainParameters, q: np.ndarray, qd: np.ndarray
         gen = gen + np.einsum('...kj,...j->...k', coriolis(chain, phi), phid ** 2)
     if gravity_on:
         gen = gen + gravity_vector(chain, phi)
-    return gen @ s
+    return np.asarray(gen @ s)

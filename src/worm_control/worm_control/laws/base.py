@@ -47,7 +47,7 @@ def check_dt(dt: float) -> float:
 
 def sat(x: np.ndarray) -> np.ndarray:
     """Unit saturation: x inside [−1, 1], sign(x) outside."""
-    return np.clip(x, -1.0, 1.0)
+    return np.asarray(np.clip(x, -1.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -63,12 +63,12 @@ class LawInput:
     @property
     def error(self) -> np.ndarray:
         """Position error e = θ_d − θ."""
-        return np.asarray(self.q_des, float) - np.asarray(self.q, float)
+        return np.asarray(np.subtract(self.q_des, self.q), float)
 
     @property
     def error_rate(self) -> np.ndarray:
         """Velocity error ė = θ̇_d − θ̇ from the given velocities (never a difference of e)."""
-        return np.asarray(self.qd_des, float) - np.asarray(self.qd, float)
+        return np.asarray(np.subtract(self.qd_des, self.qd), float)
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ class LawOutput:
     @property
     def saturated(self) -> np.ndarray:
         """Per joint: the output limit cut the command."""
-        return self.u != self.raw
+        return np.asarray(self.u != self.raw)
 
 
 class Law(ABC):

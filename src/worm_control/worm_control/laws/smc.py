@@ -43,7 +43,7 @@ class SMC(Law):
 
     def surface(self, x: LawInput) -> np.ndarray:
         """S = ė + β e (eq. 5.26)."""
-        return x.error_rate + self.beta * x.error
+        return np.asarray(x.error_rate + self.beta * x.error)
 
     def output(self, x: LawInput, dt: float) -> LawOutput:
         """U = τ_eq + K_s sat(s/ξ) (eq. 5.28, 5.34)."""

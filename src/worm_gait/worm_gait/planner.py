@@ -106,17 +106,24 @@ class GaitPlanner:
                                 '(START, STOP, PAUSE, RESUME)')
         return handler(request)
 
-    def update_range(self, distance_m: float) -> None:
-        """Feed a range reading [m]; NaN and negative readings are ignored, +inf is clear."""
+    def update_range(self, distance_m: float) -> str:
+        """
+        Feed a range reading [m] as REP 117 defines it; '' if taken, else why it was ignored.
+
+        −inf (detected, too close to measure) counts as 0 m, +inf (nothing in range) is clear;
+        a NaN or negative reading is ignored (nothing changes) and the reason is returned.
+        """
+        if distance_m == -math.inf:
+            distance_m = 0.0
         if math.isnan(distance_m) or distance_m < 0:
-            return
+            return f'range reading {distance_m} m ignored (NaN or negative)'
         self._range = distance_m
         gait = self._gait
-        if gait is None or self._state not in (S.RUNNING, S.PAUSED) or self._halt:
-            return
-        if gait.stop_distance > 0 and distance_m < gait.stop_distance:
+        if gait is not None and self._state in (S.RUNNING, S.PAUSED) and not self._halt \
+                and 0 < gait.stop_distance and distance_m < gait.stop_distance:
             self._halt = (f'obstacle at {distance_m:.4g} m < stop distance '
                           f'{gait.stop_distance:.4g} m')
+        return ''
 
     def _refuse(self, reason: str) -> CommandResult:
         self._reason = reason

@@ -7,7 +7,7 @@ GaitCommand and GaitStatus constants, so the ROS node copies them across unchang
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import IntEnum
 
 
@@ -83,3 +83,7 @@ class PlannerStatus:
     hump_angle: float
     step_length: float
     reason: str
+
+    def milestone(self) -> PlannerStatus:
+        """This status without its phase progress (the node sends gait/status when it changes)."""
+        return replace(self, phase_progress=0.0)

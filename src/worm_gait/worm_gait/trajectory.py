@@ -242,7 +242,8 @@ class Trajectory:
         times = np.arange(count) / rate
         rows = [self.sample(t) for t in times]
         phase = np.array([self.locate(t)[0] for t in times], dtype=np.int64)
-        return Samples(times, *(np.array([r[k] for r in rows]) for k in range(3)), phase)
+        q, qd, qdd = (np.array([r[k] for r in rows]) for k in range(3))
+        return Samples(times, q, qd, qdd, phase)
 
     def peak_speed(self) -> tuple[float, int, int]:
         """Largest |q̇| [rad/s], its joint index and its segment index."""

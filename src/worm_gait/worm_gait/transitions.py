@@ -35,6 +35,8 @@ __all__ = ['PathResult', 'Transition', 'footprint', 'footprint_path', 'limit_exc
            'shift_phase', 'unroll_phase', 'UNROLL_WINDOW']
 
 FloatArray = NDArray[np.float64]
+#: Joint angles [rad]: a sequence or an array.
+Angles = Sequence[float] | FloatArray
 #: Share of the extension phase each joint pair of the hump takes to unroll.
 UNROLL_WINDOW = 0.6
 #: Largest change of a joint between neighbouring path samples before the path counts as broken.
@@ -61,7 +63,7 @@ class PathResult:
     reason: str = ''
 
 
-def footprint(q: Sequence[float] | FloatArray, pitch: float) -> FloatArray:
+def footprint(q: Angles, pitch: float) -> FloatArray:
     """
     (tail link angle, height of joint N, distance to joint N) in the head link's frame.
 
@@ -80,7 +82,7 @@ def _footprint_jacobian(q: FloatArray, pitch: float) -> FloatArray:
     return np.vstack([np.ones_like(q), pitch * after_cos, -pitch * after_sin])
 
 
-def footprint_path(q0: Sequence[float], q1: Sequence[float], pitch: float,
+def footprint_path(q0: Angles, q1: Angles, pitch: float,
                    limits: Sequence[tuple[float, float]], samples: int = 65) -> PathResult:
     """Poses from ``q0`` to ``q1`` (same footprint) keeping it, each nearest the straight line."""
     a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
@@ -115,7 +117,7 @@ def footprint_path(q0: Sequence[float], q1: Sequence[float], pitch: float,
     return PathResult(s, np.array(path), True)
 
 
-def limit_excess(q0: Sequence[float], q1: Sequence[float], pitch: float,
+def limit_excess(q0: Angles, q1: Angles, pitch: float,
                  limits: Sequence[tuple[float, float]]) -> list[tuple[int, float]]:
     """
     Joints that the footprint path planned without limits takes outside ``limits``.
@@ -155,7 +157,7 @@ def _pieces(q: FloatArray, qd: FloatArray, qdd: FloatArray, times: FloatArray,
     return Piecewise(tuple(out))
 
 
-def shift_phase(q0: Sequence[float], q1: Sequence[float], duration: float, pitch: float,
+def shift_phase(q0: Angles, q1: Angles, duration: float, pitch: float,
                 limits: Sequence[tuple[float, float]], profile: Profile = Profile.CUBIC,
                 pieces: int = 24) -> Piecewise | str:
     """The footprint-keeping hump shift in ``duration`` s, rest to rest; or the reason why not."""
@@ -174,7 +176,7 @@ def shift_phase(q0: Sequence[float], q1: Sequence[float], duration: float, pitch
     return _pieces(q, qd, qdd, u * duration, profile)
 
 
-def unroll_phase(q0: Sequence[float], duration: float, groups: Sequence[Sequence[int]],
+def unroll_phase(q0: Angles, duration: float, groups: Sequence[Sequence[int]],
                  profile: Profile = Profile.CUBIC, window: float = UNROLL_WINDOW) -> Piecewise:
     """
     From hump pose ``q0`` to home, unrolling ``groups`` of joints in turn, rest to rest.

@@ -67,7 +67,7 @@ class Algebra:
         coeffs[self._names[name]] = value
         return Multivector(self, coeffs)
 
-    def vector(self, components: Sequence[float]) -> Multivector:
+    def vector(self, components: Sequence[float] | FloatArray) -> Multivector:
         """The grade-1 element sum(components[k] * e_{k+1})."""
         coeffs = np.zeros(self.size)
         for k, c in enumerate(components):

@@ -32,17 +32,17 @@ def _ik(args: argparse.Namespace) -> int:
            'hump_angle_rad': result.hump_angle, 'hump_angle_deg': result.hump_angle_deg,
            'reason': result.reason}
     if result.success:
-        doc['min_phase_time'] = min_phase_time(result.hump_angle, robot)
-        doc['displacement_upper_bound'] = displacement_upper_bound(
-            args.step, robot.pitch, robot.n_joints)
+        phase_time = min_phase_time(result.hump_angle, robot)
+        bound = displacement_upper_bound(args.step, robot.pitch, robot.n_joints)
+        doc['min_phase_time'], doc['displacement_upper_bound'] = phase_time, bound
     if args.json:
         print(json.dumps({k: (None if isinstance(v, float) and math.isnan(v) else v)
                           for k, v in doc.items()}))
     elif result.success:
         print(f'η = {args.step:g} m → θ = {result.hump_angle_deg:.4f}° '
               f'({result.hump_angle:.6f} rad)')
-        print(f'shortest phase time (cubic, rated servo speed): {doc["min_phase_time"]:.3f} s; '
-              f'kinematic upper bound per cycle: {doc["displacement_upper_bound"] * 100:.3f} cm')
+        print(f'shortest phase time (cubic, rated servo speed): {phase_time:.3f} s; '
+              f'kinematic upper bound per cycle: {bound * 100:.3f} cm')
     if not result.success:
         print(f'worm gait ik: refused: {result.reason}', file=sys.stderr)
         return 1

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 
 from worm_common.dds.cdr import codec
+from worm_common.dds.private import RawReader, RawWriter
 from worm_common.dds.qos import QoSProfile, to_cyclone
 from worm_common.dds.time import Clock, Duration, Time
 from worm_common.dds.typesupport import ros_type_name, type_hash
@@ -34,6 +34,7 @@ class Publisher:
         self._writer = DataWriter(context.participant, dds_topic,
                                   qos=to_cyclone(qos, type_hash(ros_type_name(msg_type)),
                                                  writer=True))
+        self._raw: RawWriter | None = RawWriter(self._writer)
         self.guid = self._writer.get_guid().bytes
         self._serialize = codec(msg_type).serialize
 
@@ -53,7 +54,9 @@ class Publisher:
             data = self._serialize(msg)
         else:
             raise TypeError(f'Expected {self.msg_type.__name__}, got {type(msg).__name__}')
-        ret = ddspy_write(self._writer._ref, data)
+        if self._raw is None:
+            raise RuntimeError(f'failed to publish on {self.topic_name}: publisher destroyed')
+        ret = self._raw.write(data)
         if ret < 0:
             raise RuntimeError(f'failed to publish on {self.topic_name}: DDS error {ret}')
 
@@ -69,6 +72,7 @@ class Publisher:
     def destroy(self) -> None:
         """Delete the writer."""
         self._writer = None  # type: ignore[assignment]
+        self._raw = None
 
 
 class Subscription:
@@ -84,6 +88,7 @@ class Subscription:
         dds_topic = context.topic(topic, msg_type)
         self._reader = DataReader(context.participant, dds_topic,
                                   qos=to_cyclone(qos, type_hash(ros_type_name(msg_type))))
+        self._raw: RawReader | None = RawReader(self._reader)
         self.condition = ReadCondition(self._reader, _NEW)
         self.guid = self._reader.get_guid().bytes
         self._deserialize = codec(msg_type).deserialize
@@ -95,7 +100,9 @@ class Subscription:
 
     def take(self, limit: int = 64) -> list[Any]:
         """Take up to ``limit`` samples with data (messages, or bytes if raw)."""
-        taken = ddspy_take(self._reader._ref, _ANY, limit)
+        if self._raw is None:
+            raise RuntimeError(f'failed to take from {self.topic_name}: subscription destroyed')
+        taken = self._raw.take(_ANY, limit)
         if isinstance(taken, int):
             raise RuntimeError(f'failed to take from {self.topic_name}: DDS error {taken}')
         out = []
@@ -112,6 +119,7 @@ class Subscription:
     def destroy(self) -> None:
         """Delete the reader."""
         self._reader = None  # type: ignore[assignment]
+        self._raw = None
 
 
 class Timer:

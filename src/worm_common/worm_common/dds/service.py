@@ -16,12 +16,12 @@ import threading
 import time
 from typing import Any, Callable
 
-from cyclonedds._clayer import ddspy_take
 from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
+from worm_common.dds.private import RawReader
 from worm_common.dds.qos import qos_profile_services_default, to_cyclone
 from worm_common.dds.typesupport import service_wire_class, type_hash
 
@@ -75,6 +75,7 @@ class Service:
         self._reader, self._writer, self._response_cls = _endpoints(
             context, srv_type, name, server=True)
         self._request_cls = service_wire_class(f'{srv_type}_Request')
+        self._raw = RawReader(self._reader)
         self._handler = handler
         self.condition = ReadCondition(self._reader, _NEW)
         self.guid = self._reader.get_guid().bytes
@@ -82,7 +83,7 @@ class Service:
 
     def take(self, limit: int = 16) -> list[Any]:
         """Requests waiting to be answered."""
-        taken = ddspy_take(self._reader._ref, _ANY, limit)
+        taken = self._raw.take(_ANY, limit)
         if isinstance(taken, int):
             return []
         return [self._request_cls.deserialize(d) for d, info in taken if info.valid_data]
@@ -96,7 +97,7 @@ class Service:
 
     def destroy(self) -> None:
         """Stop answering."""
-        self._reader = self._writer = None  # type: ignore[assignment]
+        self._reader = self._writer = self._raw = None  # type: ignore[assignment]
 
 
 class Client:
@@ -115,6 +116,7 @@ class Client:
         self._waker = context.new_waker()  # shutdown and signals end a call's wait
         self._waitset.attach(self._waker)
         self._response_cls = service_wire_class(f'{srv_type}_Response')
+        self._raw = RawReader(self._reader)
         self._lock = threading.Lock()
 
     def service_is_ready(self) -> bool:
@@ -136,7 +138,7 @@ class Client:
             end = time.monotonic() + timeout_sec
             while (left := end - time.monotonic()) > 0 and self._context.ok():
                 self._waitset.wait(int(left * 1e9))
-                taken = ddspy_take(self._reader._ref, _ANY, 16)
+                taken = self._raw.take(_ANY, 16)
                 for data, info in [] if isinstance(taken, int) else taken:
                     if not info.valid_data:
                         continue

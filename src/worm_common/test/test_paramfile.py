@@ -1,7 +1,10 @@
 """Parameter YAML files: node matching, typing, flattening, precedence and errors."""
 
+import importlib
+import inspect
 from pathlib import Path
 import textwrap
+import typing
 
 import pytest
 
@@ -142,26 +145,42 @@ def test_overrides_combine_files_and_rules_in_command_line_order(tmp_path: Path)
     args, _ = parse_ros_args(['--ros-args', '--params-file', str(first), '--params-file',
                               str(second), '-p', 'c:=3', '-p', 'n:a:=9', '-p', 'b:=4'])
     # '-p b:=4' lands in the '/**' entry, listed before the '/worm/n' one: the file wins.
-    assert parameter_overrides(args, '/worm/n') == {'a': 1, 'b': 2, 'c': 3}
+    assert parameter_overrides(args.param_sources, '/worm/n') == {'a': 1, 'b': 2, 'c': 3}
     # 'n:a:=9' is an entry of '/n', so it is for the node n in the root namespace only.
-    assert parameter_overrides(args, '/n') == {'a': 9, 'b': 4, 'c': 3}
+    assert parameter_overrides(args.param_sources, '/n') == {'a': 9, 'b': 4, 'c': 3}
 
 
 def test_rule_after_a_file_overrides_it(tmp_path: Path) -> None:
     path = write(tmp_path, '/**:\n  ros__parameters: {rate: 10}\n')
     args, _ = parse_ros_args(['--ros-args', '--params-file', str(path), '-p', 'rate:=20'])
-    assert parameter_overrides(args, '/x') == {'rate': 20}
+    assert parameter_overrides(args.param_sources, '/x') == {'rate': 20}
     args, _ = parse_ros_args(['--ros-args', '-p', 'rate:=20', '--params-file', str(path)])
-    assert parameter_overrides(args, '/x') == {'rate': 10}
+    assert parameter_overrides(args.param_sources, '/x') == {'rate': 10}
 
 
 def test_overrides_report_unreadable_file(tmp_path: Path) -> None:
     args, _ = parse_ros_args(['--ros-args', '--params-file', str(tmp_path / 'gone.yaml')])
     with pytest.raises(ParameterError, match='gone.yaml'):
-        parameter_overrides(args, '/x')
+        parameter_overrides(args.param_sources, '/x')
 
 
 def test_rule_overrides_a_node_entry_listed_before_its_first_wildcard_use(tmp_path: Path) -> None:
     path = write(tmp_path, '/worm/planner:\n  ros__parameters: {rate: 10}\n')
     args, _ = parse_ros_args(['--ros-args', '--params-file', str(path), '-p', 'rate:=5'])
-    assert parameter_overrides(args, '/worm/planner') == {'rate': 5}
+    assert parameter_overrides(args.param_sources, '/worm/planner') == {'rate': 5}
+
+
+@pytest.mark.parametrize('module', ['worm_common.paramfile', 'worm_common.rosargs'])
+def test_type_hints_of_every_public_function_resolve(module: str) -> None:
+    # paramfile once named RosArgs only under TYPE_CHECKING: get_type_hints raised NameError.
+    mod = importlib.import_module(module)
+    functions = [getattr(mod, name) for name in mod.__all__
+                 if inspect.isfunction(getattr(mod, name)) or inspect.isclass(getattr(mod, name))]
+    assert functions
+    for function in functions:
+        typing.get_type_hints(function)
+
+
+def test_paramfile_does_not_import_rosargs() -> None:
+    source = Path(importlib.import_module('worm_common.paramfile').__file__ or '').read_text()
+    assert 'rosargs' not in source

@@ -16,20 +16,18 @@ a repeated entry or parameter is overwritten in place, and later entries win.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 import math
 from pathlib import Path
 import re
-from typing import Any, NamedTuple, TYPE_CHECKING, Union
+from typing import Any, NamedTuple, Union
 
 import yaml
 
 from worm_common.errors import NameValidationError, ParameterError
 from worm_common.names import validate_namespace, validate_node_name
 
-
-if TYPE_CHECKING:
-    from worm_common.rosargs import RosArgs
 
 __all__ = [
     'ParameterValue', 'ParamOverride', 'ParamFile', 'PARAMS_KEY',
@@ -257,17 +255,18 @@ def load_params_file(path: str | Path, node_fqn: str) -> dict[str, ParameterValu
     return result
 
 
-def parameter_overrides(rosargs: RosArgs, node_fqn: str) -> dict[str, ParameterValue]:
+def parameter_overrides(param_sources: Iterable[ParamOverride | ParamFile],
+                        node_fqn: str) -> dict[str, ParameterValue]:
     """
-    Parameter overrides the command line gives node ``node_fqn``, as rclpy computes them.
+    Parameter overrides command-line sources give node ``node_fqn``, as rclpy computes them.
 
-    Files and ``-p`` rules share one table in command-line order: ``-p name:=v`` is an entry of
-    ``/**``, ``-p node:name:=v`` one of ``/node``; an entry keeps the place of its first
-    appearance, so ``-p`` beats a file that comes before it, or that only sets the same key in
-    an entry listed earlier.
+    ``param_sources`` is ``RosArgs.param_sources``: files and ``-p`` rules in command-line
+    order, sharing one table. ``-p name:=v`` is an entry of ``/**``, ``-p node:name:=v`` one of
+    ``/node``; an entry keeps the place of its first appearance, so ``-p`` beats a file that
+    comes before it, or that only sets the same key in an entry listed earlier.
     """
     table: dict[str, dict[str, ParameterValue]] = {}
-    for source in rosargs.param_sources:
+    for source in param_sources:
         if isinstance(source, ParamFile):
             try:
                 text = Path(source.path).read_text(encoding='utf-8')

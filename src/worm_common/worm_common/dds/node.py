@@ -299,4 +299,4 @@ class Node(ParameterStore):
 
 
 def _overrides_for(args: RosArgs, node_fqn: str) -> dict[str, Any]:
-    return parameter_overrides(args, node_fqn)
+    return parameter_overrides(args.param_sources, node_fqn)

@@ -7,7 +7,8 @@ changes, so a bad message never reaches the output. ``update(now)`` runs one law
 ``dt = now − previous update`` (the config's ``period`` for the first one) and returns a
 ``ControlOutput``; a measurement older than ``stale_timeout`` holds the last command and says so.
 In ``servo`` mode the command is the position target θ_d + u clamped to the joint limits; in
-``torque`` mode it is the law's output (a joint torque).
+``torque`` mode it is the law's output (a joint torque). ``observe_clock(now)`` resets the
+controller when the caller's clock jumps back.
 """
 
 from __future__ import annotations
@@ -105,6 +106,7 @@ class Controller:
                  model: JointModel | None = None) -> None:
         self._robot = robot or default_robot()
         self._model = model
+        self._clock: float | None = None
         self._apply(config)
 
     def _build(self, config: ControllerConfig) -> Law:
@@ -132,6 +134,21 @@ class Controller:
         self._last: np.ndarray | None = None
         self._last_time: float | None = None
         self.law.reset()
+
+    def observe_clock(self, now: float) -> str | None:
+        """
+        Note the caller's clock at ``now``: if it went back, reset and return why, else None.
+
+        A clock that jumps back (a sim or a bag restarted under ``use_sim_time``) puts every
+        input in the future and makes dt negative: the inputs and the law's memory are dropped
+        and the controller waits for new inputs.
+        """
+        last, self._clock = self._clock, now
+        if last is None or now >= last:
+            return None
+        self.reset()
+        return (f'clock jumped back by {last - now:.3f} s; controller reset, '
+                'waiting for new inputs')
 
     def reconfigure(self, changes: Mapping[str, Any]) -> tuple[bool, str]:
         """

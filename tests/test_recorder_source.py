@@ -1,4 +1,4 @@
-"""The recorder's ROS source (worm_bag.recorder_node) when its subscription thread fails."""
+"""The recorder's ROS source (worm_bag.runtime_source) when its subscription thread fails."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from tests.support import ProcessGroup
 
 SCRIPT = '''
 from worm_bag.errors import BagError
-from worm_bag.recorder_node import RuntimeSource
+from worm_bag.runtime_source import RuntimeSource
 from worm_common import messages, ros
 from worm_common.dds.context import get_default_context
 

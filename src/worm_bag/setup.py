@@ -32,7 +32,7 @@ setup(
             'bag = worm_bag.verbs.bag:register',
         ],
         'worm_bag.sources': [
-            'runtime = worm_bag.recorder_node:make_source',
+            'runtime = worm_bag.runtime_source:make_source',
         ],
     },
 )

@@ -7,7 +7,7 @@ import pytest
 
 from worm_description.errors import ParameterError
 from worm_gait.errors import GaitParameterError
-from worm_gait.planner_msgs import action_name, request_of, setpoint_msg, status_msg
+from worm_gait.planner_msgs import command_line, request_of, setpoint_msg, status_msg
 from worm_gait.planner_params import (
     build,
     DESCRIPTIONS,
@@ -16,7 +16,14 @@ from worm_gait.planner_params import (
     reconfigure,
     SPECS,
 )
-from worm_gait.planner_types import Action, GaitRequest, PlannerState, PlannerStatus, Setpoint
+from worm_gait.planner_types import (
+    Action,
+    CommandResult,
+    GaitRequest,
+    PlannerState,
+    PlannerStatus,
+    Setpoint,
+)
 
 
 S = PlannerState
@@ -84,8 +91,14 @@ def test_request_of_a_command_copies_its_fields() -> None:
     assert request_of(Command()) == GaitRequest(1, 0.02, 0.5, 3, -1, 0.1)
 
 
-def test_action_name_names_known_actions_and_numbers_others() -> None:
-    assert (action_name(2), action_name(9)) == ('STOP', 'action 9')
+def test_command_line_names_the_action_and_the_outcome() -> None:
+    start, odd = GaitRequest(Action.START), GaitRequest(9)
+    assert command_line('gait/command', start, CommandResult(True, S.RUNNING)) == (
+        'gait/command: START accepted')
+    assert command_line('x', start, CommandResult(True, S.RUNNING, note='queued')) == (
+        'x: START accepted (queued)')
+    assert command_line('x', odd, CommandResult(False, S.IDLE, 'unknown action 9')) == (
+        'x: action 9 refused: unknown action 9')
 
 
 def test_setpoint_msg_carries_names_positions_velocities_and_the_stamp() -> None:

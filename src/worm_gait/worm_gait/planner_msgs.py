@@ -11,10 +11,16 @@ from __future__ import annotations
 from typing import Any
 
 from worm_common.stamps import stamp_header
-from worm_gait.planner_types import Action, GaitRequest, PlannerStatus, Setpoint
+from worm_gait.planner_types import (
+    Action,
+    CommandResult,
+    GaitRequest,
+    PlannerStatus,
+    Setpoint,
+)
 
 
-__all__ = ['action_name', 'request_of', 'setpoint_msg', 'status_msg']
+__all__ = ['command_line', 'request_of', 'setpoint_msg', 'status_msg']
 
 
 def request_of(msg: Any) -> GaitRequest:
@@ -23,12 +29,15 @@ def request_of(msg: Any) -> GaitRequest:
                        int(msg.cycles), int(msg.direction), float(msg.stop_distance))
 
 
-def action_name(action: int) -> str:
-    """'START' … for a known action, 'action 9' for another (for log lines)."""
+def command_line(source: str, request: GaitRequest, result: CommandResult) -> str:
+    """The log line of a command's outcome: '<source>: START accepted' or '… refused: why'."""
     try:
-        return Action(action).name
+        action = Action(request.action).name
     except ValueError:
-        return f'action {action}'
+        action = f'action {request.action}'
+    if not result.accepted:
+        return f'{source}: {action} refused: {result.reason}'
+    return f'{source}: {action} accepted' + (f' ({result.note})' if result.note else '')
 
 
 def setpoint_msg(setpoint: Setpoint, ns: int) -> Any:

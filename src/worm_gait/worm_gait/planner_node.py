@@ -1,12 +1,10 @@
 """
 The gait planner node: ``gait/command`` and ``range`` in; ``joint_setpoints``, ``gait/status`` out.
 
-A thin ROS wrapper of :class:`worm_gait.planner.GaitPlanner`: messages become
-:class:`~worm_gait.planner_types.GaitRequest` and range readings, the node clock's differences
-become the core's ``dt`` (so ``use_sim_time`` works), and the core's setpoints and status become
-messages. A start-up command can come from parameters (``start: true`` …), so a launch file alone
-runs a gait. Parameters: :mod:`worm_gait.planner_params`; messages: :mod:`worm_gait.planner_msgs`;
-rules: the core. See docs/gait.md ("The planner node").
+Wiring only: parameters (:mod:`worm_gait.planner_params`) → config → the core
+:class:`~worm_gait.planner.GaitPlanner`, stepped by node-clock differences (so ``use_sim_time``
+works) → messages (:mod:`worm_gait.planner_msgs`). ``start: true`` and the start-up gait's
+parameters run a gait at start-up, so a launch file alone runs one. See docs/gait.md.
 """
 
 from __future__ import annotations
@@ -23,7 +21,7 @@ from worm_description.health import Health
 from worm_gait.clock import clock_step
 from worm_gait.errors import GaitError
 from worm_gait.health import planner_health
-from worm_gait.planner_msgs import action_name, request_of, setpoint_msg, status_msg
+from worm_gait.planner_msgs import command_line, request_of, setpoint_msg, status_msg
 from worm_gait.planner_params import build, make_planner, PlannerNodeConfig, reconfigure, SPECS
 from worm_gait.planner_types import GaitRequest, PlannerStatus, Setpoint
 
@@ -74,12 +72,8 @@ class PlannerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any (no rclpy 
     def _apply(self, request: GaitRequest, source: str) -> None:
         self._advance()     # a new motion starts now, not at the last tick
         result = self._planner.command(request)
-        if result.accepted:
-            note = f' ({result.note})' if result.note else ''
-            self.get_logger().info(f'{source}: {action_name(request.action)} accepted{note}')
-        else:
-            self.get_logger().warning(
-                f'{source}: {action_name(request.action)} refused: {result.reason}')
+        log = self.get_logger().info if result.accepted else self.get_logger().warning
+        log(command_line(source, request, result))
         self._publish_status()
 
     def _on_range(self, msg: Any) -> None:

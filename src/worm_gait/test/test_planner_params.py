@@ -7,6 +7,7 @@ import pytest
 
 from worm_description.errors import ParameterError
 from worm_gait.errors import GaitParameterError
+from worm_gait.planner import GaitPlanner
 from worm_gait.planner_msgs import command_line, request_of, setpoint_msg, status_msg
 from worm_gait.planner_params import (
     build,
@@ -16,14 +17,7 @@ from worm_gait.planner_params import (
     reconfigure,
     SPECS,
 )
-from worm_gait.planner_types import (
-    Action,
-    CommandResult,
-    GaitRequest,
-    PlannerState,
-    PlannerStatus,
-    Setpoint,
-)
+from worm_gait.planner_types import Action, GaitRequest, PlannerState, PlannerStatus, Setpoint
 
 
 S = PlannerState
@@ -92,13 +86,14 @@ def test_request_of_a_command_copies_its_fields() -> None:
 
 
 def test_command_line_names_the_action_and_the_outcome() -> None:
-    start, odd = GaitRequest(Action.START), GaitRequest(9)
-    assert command_line('gait/command', start, CommandResult(True, S.RUNNING)) == (
+    planner = GaitPlanner()
+    start, odd = GaitRequest(Action.START, 0.02, 0.5), GaitRequest(9)
+    assert command_line('gait/command', start, planner.command(start)) == (
         'gait/command: START accepted')
-    assert command_line('x', start, CommandResult(True, S.RUNNING, note='queued')) == (
-        'x: START accepted (queued)')
-    assert command_line('x', odd, CommandResult(False, S.IDLE, 'unknown action 9')) == (
-        'x: action 9 refused: unknown action 9')
+    assert command_line('x', start, planner.command(start)) == (
+        'x: START accepted (queued: replaces the running gait at the next home pose)')
+    assert command_line('x', odd, planner.command(odd)) == (
+        'x: action 9 refused: unknown action 9; expected 1..4 (START, STOP, PAUSE, RESUME)')
 
 
 def test_setpoint_msg_carries_names_positions_velocities_and_the_stamp() -> None:

@@ -19,7 +19,11 @@ import numpy as np
 from worm_control.errors import ConfigError, InputError
 
 
-__all__ = ['Law', 'LawInput', 'LawOutput', 'check_dt', 'per_joint', 'sat']
+__all__ = ['Gain', 'IntegratingLaw', 'Law', 'LawInput', 'LawOutput', 'check_dt', 'per_joint',
+           'sat']
+
+#: A gain or limit as given: one value for every joint, or one per joint.
+Gain = float | tuple[float, ...]
 
 
 def per_joint(value: float | tuple[float, ...] | list[float] | np.ndarray, n: int, name: str,
@@ -118,3 +122,16 @@ class Law(ABC):
         out = self.output(x, dt)
         self.commit(x, dt)
         return out
+
+
+class IntegratingLaw(Law):
+    """Base of the laws with an integral term (PID, fractional PID): K_p, K_i, K_d, its limit."""
+
+    def __init__(self, n: int, kp: Gain, ki: Gain, kd: Gain, output_limit: Gain | None = None,
+                 integral_limit: Gain | None = None) -> None:
+        super().__init__(n, output_limit)
+        self.kp = per_joint(kp, n, 'kp')
+        self.ki = per_joint(ki, n, 'ki')
+        self.kd = per_joint(kd, n, 'kd')
+        self.integral_limit = None if integral_limit is None else per_joint(
+            integral_limit, n, 'integral_limit')

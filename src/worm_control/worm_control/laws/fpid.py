@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from worm_control.errors import ConfigError
-from worm_control.laws.base import Law, LawInput, LawOutput, per_joint
+from worm_control.laws.base import Gain, IntegratingLaw, LawInput, LawOutput, per_joint
 
 
 __all__ = ['FPID', 'gl_weights']
@@ -33,21 +33,16 @@ def gl_weights(order: float | np.ndarray, length: int) -> np.ndarray:
     return w
 
 
-class FPID(Law):
+class FPID(IntegratingLaw):
     """Fractional-order PID with integral order λ and derivative order μ per joint."""
 
     name = 'fpid'
     components = ('p', 'i', 'd')
 
-    def __init__(self, n: int, kp: float | tuple[float, ...], ki: float | tuple[float, ...],
-                 kd: float | tuple[float, ...], lam: float | tuple[float, ...],
-                 mu: float | tuple[float, ...], memory: int = 1000,
-                 output_limit: float | tuple[float, ...] | None = None,
-                 integral_limit: float | tuple[float, ...] | None = None) -> None:
-        super().__init__(n, output_limit)
-        self.kp = per_joint(kp, n, 'kp')
-        self.ki = per_joint(ki, n, 'ki')
-        self.kd = per_joint(kd, n, 'kd')
+    def __init__(self, n: int, kp: Gain, ki: Gain, kd: Gain, lam: Gain, mu: Gain,
+                 memory: int = 1000, output_limit: Gain | None = None,
+                 integral_limit: Gain | None = None) -> None:
+        super().__init__(n, kp, ki, kd, output_limit, integral_limit)
         self.lam = per_joint(lam, n, 'lambda')
         self.mu = per_joint(mu, n, 'mu')
         if np.any(self.lam > 2) or np.any(self.mu > 2):
@@ -55,8 +50,6 @@ class FPID(Law):
         if not (isinstance(memory, int) and memory >= 2):
             raise ConfigError(f'memory {memory!r} must be an integer >= 2 samples')
         self.memory = memory
-        self.integral_limit = None if integral_limit is None else per_joint(
-            integral_limit, n, 'integral_limit')
         self.w_int = gl_weights(-self.lam, memory)
         self.w_der = gl_weights(self.mu, memory)
         self.history = np.zeros((memory - 1, n))   # e(t − h), e(t − 2h), … newest first

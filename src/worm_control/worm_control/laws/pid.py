@@ -13,28 +13,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from worm_control.laws.base import Law, LawInput, LawOutput, per_joint
+from worm_control.laws.base import Gain, IntegratingLaw, LawInput, LawOutput
 
 
 __all__ = ['PID']
 
 
-class PID(Law):
+class PID(IntegratingLaw):
     """Proportional-integral-derivative law with per-joint or scalar gains."""
 
     name = 'pid'
     components = ('p', 'i', 'd')
 
-    def __init__(self, n: int, kp: float | tuple[float, ...], ki: float | tuple[float, ...],
-                 kd: float | tuple[float, ...],
-                 output_limit: float | tuple[float, ...] | None = None,
-                 integral_limit: float | tuple[float, ...] | None = None) -> None:
-        super().__init__(n, output_limit)
-        self.kp = per_joint(kp, n, 'kp')
-        self.ki = per_joint(ki, n, 'ki')
-        self.kd = per_joint(kd, n, 'kd')
-        self.integral_limit = None if integral_limit is None else per_joint(
-            integral_limit, n, 'integral_limit')
+    def __init__(self, n: int, kp: Gain, ki: Gain, kd: Gain, output_limit: Gain | None = None,
+                 integral_limit: Gain | None = None) -> None:
+        super().__init__(n, kp, ki, kd, output_limit, integral_limit)
         self.integral = np.zeros(n)
 
     def reset(self) -> None:

@@ -1,11 +1,13 @@
 """
-Pacing of a simulation loop: real time (sleep to each tick, count overruns) or as fast as possible.
+A sleeping pacer for bench/sim_rtf.py: real time (sleep to each tick) or as fast as possible.
+
+The twin node does not use it (its loop is timer driven: worm_sim.twin_loop).
 
 The clock and the sleep are injected (``time.perf_counter`` and ``time.sleep`` by default), so
 tests drive a fake clock. In real time, :meth:`Pacer.wait` sleeps until the next tick and records
 how late it woke (jitter); a tick already more than one period late is an overrun and the
-schedule restarts from now instead of bursting to catch up. As fast as possible, it never sleeps
-(the node then publishes /clock). Either way it reports the achieved real-time factor.
+schedule restarts from now instead of bursting to catch up. As fast as possible, it never sleeps.
+Either way it reports the achieved real-time factor. Tests: src/worm_sim/test/test_bench_pacer.py.
 """
 
 from __future__ import annotations
@@ -16,8 +18,6 @@ import math
 import time
 
 import numpy as np
-
-from worm_sim.errors import SimConfigError
 
 
 __all__ = ['Pacer', 'PacingStats']
@@ -46,7 +46,7 @@ class Pacer:
                  keep: int = 100000) -> None:
         """``spin``: the last seconds before a tick are busy-waited for precision."""
         if not (math.isfinite(period) and period > 0):
-            raise SimConfigError(f'pacing period {period} s must be > 0')
+            raise ValueError(f'pacing period {period} s must be > 0')
         self.period, self.realtime = period, realtime
         self._clock, self._sleep, self._spin, self._keep = clock, sleep, spin, keep
         self.reset()

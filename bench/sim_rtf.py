@@ -6,7 +6,8 @@ Run: ``.venv/bin/python bench/sim_rtf.py [--steps N] [--pace-seconds S]``. Print
    of the core (command + advance(dt) per physics step, outputs built every step, 16-ray sensor at
    20 Hz), interleaved in one run, and their ratio (goal ≥ 0.8);
 2. the real-time factor of the core advancing 20 ms per call (a 50 Hz node), sensor on;
-3. the lateness of real-time pacing at 100 Hz with the core stepping (goal p99 < 2 ms);
+3. the lateness of a sleeping real-time pacer at 100 Hz with the core stepping (goal p99 < 2 ms;
+   bench/pacer.py, not the twin node's timer-driven loop);
 4. the CPU a simulated second costs with the robot lying flat at rest (21 ground contacts, the
    dearest case: about 4x a humped step) and moving, for the experiments' solver setting and the
    twin node's real-time one (1.0 = a whole core to keep real time).
@@ -21,12 +22,12 @@ import tempfile
 import time
 
 import numpy as np
+from pacer import Pacer
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 from worm_description.robot import default_robot
 from worm_sim.config import TwinConfig
-from worm_sim.pacing import Pacer
 from worm_sim.twin import TwinCore
 from worm_sim.urdf import robot_urdf
 from worm_sim.world import PhysicsConfig, REAL_TIME_PHYSICS, World

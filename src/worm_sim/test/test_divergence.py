@@ -4,7 +4,6 @@ import pytest
 from worm_description.health import Level
 from worm_sim.divergence import divergence_health, DivergenceMonitor, estimate_lag
 from worm_sim.errors import SimConfigError
-from worm_sim.pacing import Pacer
 
 
 def test_lag_estimate_finds_a_known_delay() -> None:
@@ -33,48 +32,3 @@ def test_monitor_refuses_bad_settings_and_sizes() -> None:
         DivergenceMonitor(5, 0, 0.1)
     with pytest.raises(SimConfigError, match='needs 5 joint positions'):
         DivergenceMonitor(5, 1, 0.1).update(0, [0] * 4, [0] * 5)
-
-
-class FakeClock:
-    def __init__(self) -> None:
-        self.now = 0.0
-
-    def __call__(self) -> float:
-        return self.now
-
-    def sleep(self, seconds: float) -> None:
-        self.now += seconds + 0.0001  # oversleeps by 0.1 ms
-
-
-def test_realtime_pacer_sleeps_to_each_tick_and_measures_lateness() -> None:
-    clock = FakeClock()
-    pacer = Pacer(0.01, clock=clock, sleep=clock.sleep, spin=0.0)
-    for _ in range(100):
-        clock.now += 0.002  # work
-        pacer.wait()
-    stats = pacer.stats()
-    assert stats.ticks == 100 and stats.overruns == 0
-    assert stats.late_p99 == pytest.approx(0.0001)
-    assert stats.real_time_factor == pytest.approx(1.0, rel=0.01)
-
-
-def test_pacer_counts_overruns_without_bursting() -> None:
-    clock = FakeClock()
-    pacer = Pacer(0.01, clock=clock, sleep=clock.sleep, spin=0.0)
-    clock.now += 0.05
-    pacer.wait()
-    clock.now += 0.001
-    pacer.wait()
-    assert pacer.stats().overruns == 1
-    assert clock.now == pytest.approx(0.06 + 0.0001, abs=1e-4)
-
-
-def test_fast_pacer_never_sleeps() -> None:
-    clock = FakeClock()
-    pacer = Pacer(0.01, realtime=False, clock=clock, sleep=lambda s: pytest.fail('slept'))
-    for _ in range(10):
-        clock.now += 0.001
-        pacer.wait()
-    assert pacer.stats().real_time_factor == pytest.approx(10.0)
-    with pytest.raises(SimConfigError, match='period 0'):
-        Pacer(0)

@@ -20,7 +20,7 @@ from worm_sim.servo import ServoConfig
 from worm_sim.world import PhysicsConfig, REAL_TIME_PHYSICS
 
 
-__all__ = ['ControlKind', 'TwinConfig', 'TwinMode']
+__all__ = ['RUNTIME_FIELDS', 'ControlKind', 'TwinConfig', 'TwinMode']
 
 
 class TwinMode(str, Enum):
@@ -42,8 +42,13 @@ def _enum(kind: type[Enum], value: Any, what: str) -> Any:
     try:
         return kind(value)
     except ValueError:
-        allowed = ', '.join(str(m.value) for m in kind)  # type: ignore[attr-defined]
+        allowed = ', '.join(str(m.value) for m in kind)
         raise SimConfigError(f'{what} {value!r} must be one of: {allowed}') from None
+
+
+#: The :class:`TwinConfig` fields a running core takes (:meth:`TwinCore.reconfigure`); the
+#: others shape the world, and changing them means building it again.
+RUNTIME_FIELDS = frozenset({'shadow_time_constant', 'divergence_threshold', 'divergence_window'})
 
 
 @dataclass(frozen=True)

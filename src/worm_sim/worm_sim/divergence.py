@@ -91,20 +91,25 @@ class DivergenceMonitor:
     def __init__(self, n_joints: int, window: float, threshold: float,
                  max_lag: float = 0.5) -> None:
         """Window ``window`` s; WARN above ``threshold`` rad RMS; lags up to ``max_lag`` s."""
+        self.n_joints, self.max_lag = n_joints, max_lag
+        self.window, self.threshold = 0.0, 0.0
+        self.retune(window, threshold)
+        self._samples: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+
+    def retune(self, window: float, threshold: float) -> None:
+        """New window [s] and threshold [rad]; the samples are kept (SimConfigError if bad)."""
         if not (math.isfinite(window) and window > 0):
             raise SimConfigError(f'divergence window {window} s must be > 0')
         if not (math.isfinite(threshold) and threshold > 0):
             raise SimConfigError(f'divergence threshold {threshold} rad must be > 0')
-        self.n_joints, self.window, self.threshold, self.max_lag = (
-            n_joints, window, threshold, max_lag)
-        self._samples: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+        self.window, self.threshold = window, threshold
 
     def reset(self) -> None:
         """Forget every sample."""
         self._samples.clear()
 
-    def update(self, stamp: float, twin: Sequence[float],
-               measured: Sequence[float]) -> DivergenceReport:
+    def update(self, stamp: float, twin: Sequence[float] | np.ndarray,
+               measured: Sequence[float] | np.ndarray) -> DivergenceReport:
         """Add the pair at ``stamp`` [s] and report over the window ending there."""
         q_twin, q_meas = np.array(twin, dtype=float), np.array(measured, dtype=float)
         if q_twin.shape != (self.n_joints,) or q_meas.shape != (self.n_joints,):

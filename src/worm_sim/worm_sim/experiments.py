@@ -9,6 +9,7 @@ mass. All lengths in m; the tables print cm like the thesis.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 import time
@@ -110,7 +111,7 @@ class ConvergenceRow:
     residual: float = PhysicsConfig.solver_residual_threshold
 
 
-def convergence_study(settings: list[tuple[float, int, float]], surfaces: tuple[str, ...] = (
+def convergence_study(settings: Sequence[tuple[float, int, float]], surfaces: tuple[str, ...] = (
         'wood', 'smooth_fabric'), step: float = 0.02, cycles: int = 2) -> list[ConvergenceRow]:
     """Run the gait at every (rate, iterations, residual threshold) on ``surfaces``."""
     rows = []

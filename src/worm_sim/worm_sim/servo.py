@@ -85,8 +85,8 @@ class ServoDriver:
         """Torque limit [N·m] of every joint."""
         return self._max_torque
 
-    def command_positions(self, targets: Sequence[float],
-                          velocities: Sequence[float] | None = None,
+    def command_positions(self, targets: Sequence[float] | np.ndarray,
+                          velocities: Sequence[float] | np.ndarray | None = None,
                           time_constant: float | None = None, limit_speed: bool = True) -> None:
         """Servo mode: move towards ``targets`` [rad] with velocity feed-forward ``velocities``."""
         self._mode = ControlMode.SERVO
@@ -101,7 +101,7 @@ class ServoDriver:
                 targetVelocity=v, positionGain=kp, velocityGain=1.0, force=self._max_torque,
                 maxVelocity=speed)
 
-    def command_torques(self, torques: Sequence[float]) -> None:
+    def command_torques(self, torques: Sequence[float] | np.ndarray) -> None:
         """Torque mode: hold ``torques`` [N·m] (clamped to the stall torque) until changed."""
         if self._mode != ControlMode.TORQUE:
             self._client.setJointMotorControlArray(

@@ -23,7 +23,7 @@ the origin) and its twist expressed in ``base_link``, as nav_msgs/Odometry speci
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
 from types import TracebackType
 from typing import Sequence
@@ -31,9 +31,9 @@ from typing import Sequence
 import numpy as np
 
 from worm_description.robot import default_robot, RobotParameters
-from worm_sim.config import ControlKind, TwinConfig, TwinMode
+from worm_sim.config import ControlKind, RUNTIME_FIELDS, TwinConfig, TwinMode
 from worm_sim.divergence import DivergenceMonitor, DivergenceReport
-from worm_sim.errors import CommandError, ModeError
+from worm_sim.errors import CommandError, ModeError, SimConfigError
 from worm_sim.sensor import RangeReading, RangeSensor
 from worm_sim.world import ContactState, quat_rotate, World
 
@@ -66,7 +66,12 @@ class Odometry:
 
 @dataclass(frozen=True)
 class TwinOutput:
-    """What the node publishes after an advance; ``range`` is None when no reading was due."""
+    """
+    What the node publishes after an advance.
+
+    ``range`` is None when no reading was due; ``divergence`` is the report of the latest
+    measurement since the previous advance (mode twin), None when none arrived.
+    """
 
     stamp: float
     joints: JointStateOut
@@ -117,6 +122,20 @@ class TwinCore:
     def time(self) -> float:
         """Simulated time [s]."""
         return self.world.time
+
+    def reconfigure(self, config: TwinConfig) -> None:
+        """
+        Take ``config`` while running: only its :data:`RUNTIME_FIELDS` may differ.
+
+        The divergence window and threshold apply from the next report (the samples are kept);
+        a change of any other field raises SimConfigError naming it, and nothing changes.
+        """
+        fixed = [f.name for f in fields(TwinConfig) if f.name not in RUNTIME_FIELDS
+                 and getattr(config, f.name) != getattr(self.config, f.name)]
+        if fixed:
+            raise SimConfigError(f'{", ".join(fixed)} cannot change while the twin runs')
+        self.divergence.retune(config.divergence_window, config.divergence_threshold)
+        self.config = config
 
     def reset(self, positions: Sequence[float] | None = None) -> None:
         """Back to the origin at ``positions`` (default home); forget measurements."""
@@ -181,6 +200,14 @@ class TwinCore:
         self._report = self.divergence.update(self.time if stamp is None else stamp, twin, q)
         return self._report
 
+    def hardware_state(self, positions: Sequence[float],
+                       velocities: Sequence[float] | None = None) -> None:
+        """The hardware's measured joint state: followed (shadow) or compared (twin, positions)."""
+        if self.mode is TwinMode.TWIN:
+            self.measure(positions)
+        else:
+            self.follow(positions, velocities)
+
     def advance(self, dt: float) -> TwinOutput:
         """Advance by ``dt`` [s] (rounded to whole physics steps, at least one)."""
         if not (math.isfinite(dt) and dt > 0):
@@ -230,8 +257,9 @@ class TwinCore:
         q, v, tau = self.world.joint_states()
         joints = JointStateOut(self.robot.joint_names, tuple(q.tolist()), tuple(v.tolist()),
                                tuple(tau.tolist()))
+        report, self._report = self._report, None       # each report once
         return TwinOutput(self.time, joints, self.odometry(), self.world.contacts(), reading,
-                          self._report)
+                          report)
 
     def odometry(self) -> Odometry:
         """Pose of base_link in odom and its twist in base_link, now."""

@@ -29,10 +29,13 @@ from worm_description.health import Level
 from worm_sim.errors import SimConfigError
 
 
-__all__ = ['MIN_REAL_TIME_FACTOR', 'LoopStats', 'Pace', 'TickLoop', 'loop_health', 'pace']
+__all__ = ['FAST_TICK', 'MIN_REAL_TIME_FACTOR', 'LoopStats', 'Pace', 'TickLoop', 'loop_health',
+           'pace']
 
 #: Below this real-time factor over a window, the twin is behind real time.
 MIN_REAL_TIME_FACTOR = 0.99
+#: As fast as possible, the tick timer's period on the steady clock [s] (never the limit).
+FAST_TICK = 1e-4
 
 
 @dataclass(frozen=True)
@@ -101,6 +104,11 @@ class TickLoop:
                                  f'{self.rate} Hz]')
         self.period = 1.0 / publish_rate
         self.catch_up = max(1, round(max_catch_up * self.rate))
+
+    @property
+    def timer_period(self) -> float:
+        """The period [s] of the timer that ticks the loop: the publish period, or FAST_TICK."""
+        return self.period if self.real_time else FAST_TICK
 
     @property
     def sim_time(self) -> float:

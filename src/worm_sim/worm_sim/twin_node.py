@@ -1,17 +1,10 @@
 """
-The ``twin`` node: the PyBullet twin as a ROS node, in mode ``sim``, ``shadow`` or ``twin``.
+The ``twin`` node: :class:`worm_sim.twin.TwinCore` as a ROS node (docs/sim.md, "The twin node").
 
-A thin wrapper of :class:`worm_sim.twin.TwinCore` (see docs/sim.md, "The twin node"):
-
-- ``sim``: ``joint_commands`` in; ``joint_states``, ``range``, ``odom`` out.
-- ``shadow``: the hardware's ``joint_states`` in (the sim joints follow them); ``odom``,
-  ``range`` and, for inspection, ``twin/joint_states`` out.
-- ``twin``: ``joint_commands`` and the hardware's ``joint_states`` in; ``twin/joint_states``,
-  ``twin/odom``, ``range`` and ``twin/divergence`` out.
-
-Every mode publishes ``odom → base_link`` on ``/tf`` and health on ``/diagnostics``. One timer at
-``publish_rate`` advances the core by the physics steps due on the node clock (real time), or by
-one publish period per tick as fast as possible (``real_time: false``, publishing ``/clock``).
+Modes ``sim`` (joint_commands in, joint_states out), ``shadow`` (the hardware's joint_states in,
+followed) and ``twin`` (both in, ``twin/divergence`` out); ``odom``, ``range``, ``/tf`` and
+``/diagnostics`` in each. A timer advances the core by the physics steps due on the node clock,
+or as fast as possible (``real_time: false``) one publish period per tick, publishing ``/clock``.
 """
 
 from __future__ import annotations
@@ -20,45 +13,31 @@ import time
 from typing import Any
 
 from worm_common import messages, ros
+from worm_common.diagnostics import Diagnostics
 from worm_common.node_main import spin_node
+from worm_common.parameters import declare, on_change
 from worm_common.refusals import RefusalLog
-from worm_description.health import Level
-from worm_sim.config import ControlKind, TwinMode
-from worm_sim.divergence import divergence_health
-from worm_sim.errors import CommandError, SimConfigError, SimError
-from worm_sim.twin import TwinCore, TwinOutput
-from worm_sim.twin_loop import loop_health, Pace, pace, TickLoop
-from worm_sim.twin_msgs import (
-    clock_msg,
-    diagnostic_array,
-    divergence_msg,
-    joint_state_msg,
-    joint_vector,
-    odometry_msg,
-    range_msg,
-    tf_msg,
-)
-from worm_sim.twin_params import build, PARAMETERS, rebuild, RUNTIME, topic_names
+from worm_description.health import Health
+from worm_sim.config import TwinMode
+from worm_sim.errors import CommandError, SimError
+from worm_sim.twin import TwinCore
+from worm_sim.twin_health import TwinStatus
+from worm_sim.twin_loop import TickLoop
+from worm_sim.twin_msgs import command_vectors, measured_vectors, outputs
+from worm_sim.twin_params import build, PARAMETERS, startup_line, topic_names, update
 
 
 __all__ = ['TwinNode', 'main']
 
-#: As fast as possible, the tick timer's period on the steady clock [s] (never the limit).
-FAST_PERIOD = 1e-4
 
-
-class TwinNode(ros.Node):
+class TwinNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (either backend)
     """The digital twin: physics stepped by a timer, messages in and out per mode."""
 
     def __init__(self) -> None:
         super().__init__('twin')
-        self._steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
-        self._values = {p.name: self.declare_parameter(p.name, p.default, ros.ParameterDescriptor(
-            description=p.description, read_only=not p.runtime, dynamic_typing=p.dynamic)).value
-            for p in PARAMETERS}
+        self._settings, config, robot = declare(self, PARAMETERS, build)
+        s = self._settings
         try:
-            self._settings, config, robot = build(self._values)
-            s = self._settings
             self._loop = TickLoop(config.physics_rate, s.publish_rate, s.real_time,
                                   s.max_catch_up)
             self._core = TwinCore(config, robot)
@@ -66,196 +45,99 @@ class TwinNode(ros.Node):
             self.get_logger().fatal(f'twin cannot start: {err}')
             raise
         self._names = list(s.joint_names)
-        self._refused, self._last_refusal, self._error = 0, '', ''
-        self._refusal_log = RefusalLog(prefix='refused: ')
-        self._last_report: Any = None
-        self._pace = Pace()
+        self._status, self._refusal_log = TwinStatus(s.real_time), RefusalLog(prefix='refused: ')
         self._make_io()
         self._tick_timer = self._make_tick_timer()
-        self._diag_timer = self.create_timer(1.0 / s.diagnostics_rate, self._publish_diagnostics,
-                                             clock=self._steady)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.get_logger().info(self._summary())
-
-    def _summary(self) -> str:
-        c, s, w = self._core.config, self._settings, self._core.world
-        pace = 'real time' if s.real_time else 'as fast as possible, publishing /clock'
-        return (f'twin up: mode {c.mode.value}, control {c.control.value}, surface {c.surface} '
-                f'(ground mu {w.ground_mu:g}), {len(c.scene.obstacles)} obstacle(s), physics '
-                f'{c.physics_rate:g} Hz x {c.solver_iterations} iterations (residual '
-                f'{c.solver_residual_threshold:g}), publish '
-                f'{s.publish_rate:g} Hz, {pace}')
+        self._diagnostics = Diagnostics(self, self._health, 1.0 / s.diagnostics_rate)
+        on_change(self, PARAMETERS, self._reconfigure)
+        self.get_logger().info(startup_line(config, s, self._core.world.ground_mu))
 
     def _make_io(self) -> None:
-        mode, s = self._core.mode, self._settings
-        topics = topic_names(mode)
-        self._joint_pub = self.create_publisher(messages.JointState, topics['joints'], 10)
-        self._odom_pub = self.create_publisher(messages.Odometry, topics['odom'], 10)
-        self._range_pub = self.create_publisher(messages.Range, 'range',
-                                                ros.qos_profile_sensor_data)
-        self._diag_pub = self.create_publisher(messages.DiagnosticArray, '/diagnostics', 10)
-        self._tf_pub = (self.create_publisher(messages.TFMessage, '/tf', ros.QoSProfile(depth=100))
-                        if s.publish_tf else None)
-        self._clock_pub = (None if s.real_time
-                           else self.create_publisher(messages.Clock, '/clock', 10))
-        self._divergence_pub = (self.create_publisher(messages.TwinDivergence, 'twin/divergence',
-                                                      10) if mode is TwinMode.TWIN else None)
+        mode, s, topics = self._core.mode, self._settings, topic_names(self._core.mode)
+        pub = self.create_publisher
+        self._pubs = {'joints': pub(messages.JointState, topics['joints'], 10),
+                      'odom': pub(messages.Odometry, topics['odom'], 10),
+                      'range': pub(messages.Range, 'range', ros.qos_profile_sensor_data)}
+        if s.publish_tf:
+            self._pubs['tf'] = pub(messages.TFMessage, '/tf', ros.QoSProfile(depth=100))
+        if not s.real_time:
+            self._pubs['clock'] = pub(messages.Clock, '/clock', 10)
+        if mode is TwinMode.TWIN:
+            self._pubs['divergence'] = pub(messages.TwinDivergence, 'twin/divergence', 10)
         if mode in (TwinMode.SIM, TwinMode.TWIN):
             self.create_subscription(messages.JointState, 'joint_commands', self._on_commands, 10)
         if mode in (TwinMode.SHADOW, TwinMode.TWIN):
             self.create_subscription(messages.JointState, 'joint_states', self._on_measured, 10)
 
     def _make_tick_timer(self) -> Any:
-        if self._settings.real_time:
-            return self.create_timer(self._loop.period, self._tick)
-        return self.create_timer(FAST_PERIOD, self._tick, clock=self._steady)
-
-    # --- inputs ---------------------------------------------------------------------------
-
-    def _refuse(self, reason: str) -> None:
-        self._refused += 1
-        self._last_refusal = reason
-        # Per reason: a throttle per call site let one topic's refusals hide another's.
-        line = self._refusal_log.note(reason, time.monotonic())
-        if line is not None:
-            self.get_logger().warning(line)
+        fast = not self._settings.real_time         # as fast as possible: on the steady clock
+        clock = ros.Clock(clock_type=ros.ClockType.STEADY_TIME) if fast else None
+        return self.create_timer(self._loop.timer_period, self._tick, clock=clock)
 
     def _on_commands(self, msg: Any) -> None:
-        servo = self._core.config.control is ControlKind.SERVO
+        # A position command acts from the physics step of its arrival, not from the last tick.
+        stamp = self._loop.sim_time_at(self.get_clock().now().nanoseconds * 1e-9)
         try:
-            if servo:
-                q = joint_vector(msg.name, msg.position, self._names, 'joint_commands position')
-                # Acts from the physics step of its arrival, not from the last tick.
-                now = self.get_clock().now().nanoseconds * 1e-9
-                self._core.command(positions=q, stamp=self._loop.sim_time_at(now))
-            else:
-                tau = joint_vector(msg.name, msg.effort, self._names, 'joint_commands effort')
-                self._core.command(efforts=tau)
+            positions, efforts = command_vectors(msg, self._names, self._core.config.control)
+            self._core.command(positions, efforts, stamp)
         except CommandError as err:
             self._refuse(str(err))
 
     def _on_measured(self, msg: Any) -> None:
+        shadow = self._core.mode is TwinMode.SHADOW
         try:
-            q = joint_vector(msg.name, msg.position, self._names, 'joint_states position')
-            if self._core.mode is TwinMode.TWIN:
-                self._core.measure(q)
-                return
-            v = (joint_vector(msg.name, msg.velocity, self._names, 'joint_states velocity')
-                 if len(msg.velocity) else None)
-            self._core.follow(q, v)
+            self._core.hardware_state(*measured_vectors(msg, self._names, velocity=shadow))
         except CommandError as err:
             self._refuse(str(err))
 
-    def _on_set_parameters(self, params: list[Any]) -> Any:
-        changes = {p.name: p.value for p in params if p.name in RUNTIME}
-        if not changes:
-            return ros.SetParametersResult(successful=True)
-        values = {**self._values, **changes}
-        try:
-            settings, _, _ = build(values)
-            config = rebuild(self._core.config, changes)
-            if settings.publish_rate > config.physics_rate:
-                raise SimConfigError(f'publish_rate {settings.publish_rate} Hz must not exceed '
-                                     f'physics_rate {config.physics_rate} Hz')
-        except SimConfigError as err:
-            self.get_logger().warning(f'parameter update refused: {err}')
-            return ros.SetParametersResult(successful=False, reason=str(err))
-        self._apply(settings, config)
-        self._values = values
-        return ros.SetParametersResult(successful=True)
+    def _refuse(self, reason: str) -> None:
+        self._status.refuse(reason)
+        line = self._refusal_log.note(reason, time.monotonic())
+        if line is not None:
+            self.get_logger().warning(line)
 
-    def _apply(self, settings: Any, config: Any) -> None:
-        old = self._settings
-        self._core.config = config
-        self._core.divergence.window = config.divergence_window
-        self._core.divergence.threshold = config.divergence_threshold
+    def _reconfigure(self, changes: dict[str, Any]) -> None:
+        settings, config = update(self._settings, self._core.config, changes)
+        self._core.reconfigure(config)
         self._loop.retime(settings.publish_rate, settings.max_catch_up)
-        self._settings = settings
+        old, self._settings = self._settings, settings
         if settings.publish_rate != old.publish_rate and settings.real_time:
             self.destroy_timer(self._tick_timer)
             self._tick_timer = self._make_tick_timer()
         if settings.diagnostics_rate != old.diagnostics_rate:
-            self.destroy_timer(self._diag_timer)
-            self._diag_timer = self.create_timer(1.0 / settings.diagnostics_rate,
-                                                 self._publish_diagnostics, clock=self._steady)
-
-    # --- the loop and outputs -------------------------------------------------------------
+            self._diagnostics.set_period(1.0 / settings.diagnostics_rate)
 
     def _tick(self) -> None:
         start = time.perf_counter()
-        now = self.get_clock().now()
-        steps = self._loop.steps_due(now.nanoseconds * 1e-9)
+        now = self.get_clock().now().nanoseconds
+        steps = self._loop.steps_due(now * 1e-9)
         if steps == 0:
             return
         try:
             out = self._core.advance(steps / self._loop.rate)
-            self._error = ''
+            self._status.error = ''
         except SimError as err:
-            self._error = f'physics step failed: {err}'
-            self.get_logger().error(self._error, throttle_duration_sec=2.0)
+            self._status.error = f'physics step failed: {err}'
+            self.get_logger().error(self._status.error, throttle_duration_sec=2.0)
             return
-        if self._settings.real_time:
-            stamp = now.to_msg()
-        else:
-            stamp = ros.Time(nanoseconds=round(out.stamp * 1e9)).to_msg()
-            assert self._clock_pub is not None
-            self._clock_pub.publish(clock_msg(stamp))
-        self._publish(out, stamp)
+        ns = now if self._settings.real_time else round(out.stamp * 1e9)
+        for name, msg in outputs(self._names, out, ns, self._core.config.divergence_window,
+                                 self._status.pace, self._pubs):
+            self._pubs[name].publish(msg)
         self._loop.done(steps, time.perf_counter() - start)
 
-    def _publish(self, out: TwinOutput, stamp: Any) -> None:
-        self._joint_pub.publish(joint_state_msg(self._names, out.joints, stamp))
-        self._odom_pub.publish(odometry_msg(out.odometry, stamp))
-        if self._tf_pub is not None:
-            self._tf_pub.publish(tf_msg(out.odometry, stamp))
-        if out.range is not None:
-            self._range_pub.publish(range_msg(out.range, stamp))
-        report = out.divergence
-        if self._divergence_pub is not None and report is not None \
-                and report is not self._last_report:
-            self._last_report = report
-            self._divergence_pub.publish(divergence_msg(
-                self._names, report, self._core.config.divergence_window, stamp, self._pace))
-
-    def _divergence_status(self) -> tuple[int, str, str, dict[str, str]]:
-        c, core = self._core.config, self._core
-        report = core.divergence.report()
-        age = core.time - report.stamp
-        level, text, values = divergence_health(report.rms_all, report.max_all,
-                                                c.divergence_threshold, report.samples)
-        if report.samples and age > c.divergence_window:
-            level, text = Level.STALE, f'no measured joint_states for {age:.1f} s'
-        elif not self._pace.keeping_time:
-            level, text = Level.WARN, ('the twin is behind real time (real-time factor '
-                                                 f'{self._pace.real_time_factor:.2f}): no valid '
-                                                 'comparison')
-        values = {**values, 'lag_s': f'{report.lag:.3f}', 'window_s': f'{c.divergence_window:g}'}
-        return int(level), f'{self.get_name()}: divergence', text, values
-
-    def _publish_diagnostics(self) -> None:
-        c, s = self._core.config, self._settings
-        stats = self._loop.window()
-        self._pace = pace(stats, s.real_time)
-        level, text, values = loop_health(stats, s.real_time, self._refused,
-                                          self._last_refusal, self._error)
-        values = {'mode': c.mode.value, 'physics_rate_hz': f'{c.physics_rate:g}',
-                  'solver_iterations': str(c.solver_iterations), **values}
-        statuses = [(int(level), f'{self.get_name()}: simulation', text, values)]
-        if c.mode is TwinMode.TWIN:
-            statuses.append(self._divergence_status())
-        self._refused, self._last_refusal = 0, ''
-        self._diag_pub.publish(diagnostic_array(self.get_clock().now().to_msg(), statuses))
+    def _health(self) -> list[Health]:
+        core = self._core
+        report = core.divergence.report() if core.mode is TwinMode.TWIN else None
+        return self._status.window(core.config, self._loop.window(), report, core.time)
 
     def destroy_node(self) -> None:
         """Release the physics, then the node's entities."""
-        core = getattr(self, '_core', None)
-        if core is not None:
-            core.close()
-            self._core = None  # type: ignore[assignment]
+        self._core.close()
         super().destroy_node()
 
 
-def main(args=None):
+def main(args: list[str] | None = None) -> int:
     """Run the twin node until shut down; 1 if its parameters are refused."""
     return spin_node(TwinNode, args, (SimError,))
 

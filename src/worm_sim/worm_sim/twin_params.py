@@ -5,7 +5,8 @@ Pure (no ROS imports). Defaults come from the core's dataclasses, so this module
 number. ``surface`` is a Table 6.2 preset name or a μ (a number, or a string holding one);
 ``scene`` is a YAML file path or inline YAML; ``sensor.<field>`` are the range sensor's fields.
 Read-only parameters shape the world (changing them would rebuild it and reset the robot); the
-others may change at run time and are validated by building the configuration again.
+others (the core's :data:`~worm_sim.config.RUNTIME_FIELDS` and three of the node's own) may
+change at run time and are validated by building the configuration again (:func:`update`).
 """
 
 from __future__ import annotations
@@ -16,15 +17,16 @@ import math
 from pathlib import Path
 from typing import Any
 
+from worm_common.parameters import ParameterSpec, specs_for
 from worm_description.errors import ParameterError
 from worm_description.robot import default_robot, RobotParameters
-from worm_sim.config import TwinConfig, TwinMode
+from worm_sim.config import RUNTIME_FIELDS, TwinConfig, TwinMode
 from worm_sim.errors import SimConfigError
 from worm_sim.sensor import RangeSensorConfig
 
 
-__all__ = ['NodeSettings', 'ParamSpec', 'PARAMETERS', 'RUNTIME', 'build', 'rebuild',
-           'topic_names']
+__all__ = ['NodeSettings', 'PARAMETERS', 'RUNTIME', 'build', 'rebuild', 'startup_line',
+           'topic_names', 'update']
 
 
 @dataclass(frozen=True)
@@ -59,75 +61,72 @@ class NodeSettings:
                                  f'publish period ({1 / self.publish_rate:g} s)')
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One declared parameter: name, default, description, whether it may change at run time."""
-
-    name: str
-    default: Any
-    description: str
-    runtime: bool = False
-    #: Accept any type (``surface``: a name or a number).
-    dynamic: bool = False
-
-
-_T, _S, _N = TwinConfig(), RangeSensorConfig(), NodeSettings()
-
-_CORE = [
-    ParamSpec('mode', _T.mode.value, 'sim (the sim is the robot), shadow (follows measured '
-              'joint_states) or twin (runs the commands, reports divergence)'),
-    ParamSpec('control', _T.control.value, 'joint_commands carry servo positions or, in sim '
-              'and twin, torque efforts'),
-    ParamSpec('surface', _T.surface, 'ground: a Table 6.2 preset (wood, paper, rugged_fabric, '
-              'smooth_fabric) or a Coulomb mu', dynamic=True),
-    ParamSpec('friction', _T.friction, "which mu of a preset: 'kinetic' or 'static'"),
-    ParamSpec('scene', '', 'obstacles: a .yaml file path or inline YAML '
-              '({obstacles: [...], walls: [...]}); empty for none'),
-    ParamSpec('physics_rate', _T.physics_rate, 'physics steps per second [Hz], 60..20000'),
-    ParamSpec('solver_iterations', _T.solver_iterations, 'PyBullet solver iterations, 1..1000'),
-    ParamSpec('solver_residual_threshold', _T.solver_residual_threshold,
-              'PyBullet solver residual threshold: it stops iterating below it, (0, 0.01]'),
-    ParamSpec('gui', _T.gui, 'open the PyBullet GUI (needs a display); false: headless DIRECT'),
-    ParamSpec('servo_time_constant', _T.servo_time_constant, 'servo response time constant [s]'),
-    ParamSpec('servo_delay', _T.servo_delay, 'latency from a position command to the servo '
-              'setpoint [s], 0..1 (worm bag calibrate fits it)'),
-    ParamSpec('servo_max_speed', _T.servo_max_speed, 'servo speed limit [rad/s]; 0 for the '
-              'rated speed of the robot parameters'),
-    ParamSpec('shadow_time_constant', _T.shadow_time_constant,
-              'shadow: time constant with which the joints follow the measurement [s]',
-              runtime=True),
-    ParamSpec('divergence_threshold', _T.divergence_threshold,
-              'twin: WARN when the window RMS joint error exceeds this [rad]', runtime=True),
-    ParamSpec('divergence_window', _T.divergence_window, 'twin: divergence window [s]',
-              runtime=True),
-    ParamSpec('seed', _T.seed, 'seed of the range noise'),
-]
-_SENSOR = [
-    ParamSpec('sensor.field_of_view', _S.field_of_view, 'range: full cone angle [rad]'),
-    ParamSpec('sensor.ray_count', _S.ray_count, 'range: rays cast per reading'),
-    ParamSpec('sensor.min_range', _S.min_range, 'range: minimum range [m]'),
-    ParamSpec('sensor.max_range', _S.max_range, 'range: maximum range [m]'),
-    ParamSpec('sensor.rate', _S.rate, 'range: readings per second [Hz]'),
-    ParamSpec('sensor.mount_xyz', list(_S.mount_xyz), 'range: offset from range_link [m]'),
-    ParamSpec('sensor.mount_pitch', _S.mount_pitch, 'range: pitch down from range_link [rad]'),
-    ParamSpec('sensor.noise', _S.noise, 'range: Gaussian noise sigma [m]'),
-]
-_NODE = [
-    ParamSpec('joint_names', list(_N.joint_names), 'joint names, head end first'),
-    ParamSpec('real_time', _N.real_time, 'true: real-time pacing on the node clock; false: as '
-              'fast as possible, publishing /clock'),
-    ParamSpec('publish_rate', _N.publish_rate, 'physics-advance and publish rate [Hz]',
-              runtime=True),
-    ParamSpec('diagnostics_rate', _N.diagnostics_rate, '/diagnostics rate [Hz]', runtime=True),
-    ParamSpec('max_catch_up', _N.max_catch_up, 'real time: largest backlog run in one tick [s]; '
-              'more is dropped and counted', runtime=True),
-    ParamSpec('publish_tf', _N.publish_tf, 'publish odom -> base_link on /tf'),
-]
-#: Every parameter of the node, in declaration order.
-PARAMETERS: tuple[ParamSpec, ...] = tuple(_CORE + _SENSOR + _NODE)
-#: Names that may change at run time.
-RUNTIME = frozenset(p.name for p in PARAMETERS if p.runtime)
+_CORE_DESCRIPTIONS = {
+    'mode': 'sim (the sim is the robot), shadow (follows measured joint_states) or twin (runs '
+            'the commands, reports divergence)',
+    'control': 'joint_commands carry servo positions or, in sim and twin, torque efforts',
+    'surface': 'ground: a Table 6.2 preset (wood, paper, rugged_fabric, smooth_fabric) or a '
+               'Coulomb mu',
+    'friction': "which mu of a preset: 'kinetic' or 'static'",
+    'scene': 'obstacles: a .yaml file path or inline YAML ({obstacles: [...], walls: [...]}); '
+             'empty for none',
+    'physics_rate': 'physics steps per second [Hz], 60..20000',
+    'solver_iterations': 'PyBullet solver iterations, 1..1000',
+    'solver_residual_threshold': 'PyBullet solver residual threshold: it stops iterating below '
+                                 'it, (0, 0.01]',
+    'gui': 'open the PyBullet GUI (needs a display); false: headless DIRECT',
+    'servo_time_constant': 'servo response time constant [s]',
+    'servo_delay': 'latency from a position command to the servo setpoint [s], 0..1 (worm bag '
+                   'calibrate fits it)',
+    'servo_max_speed': 'servo speed limit [rad/s]; 0 for the rated speed of the robot '
+                       'parameters',
+    'shadow_time_constant': 'shadow: time constant with which the joints follow the '
+                            'measurement [s]',
+    'divergence_threshold': 'twin: WARN when the window RMS joint error exceeds this [rad]',
+    'divergence_window': 'twin: divergence window [s]',
+    'seed': 'seed of the range noise',
+}
+_SENSOR_DESCRIPTIONS = {
+    'field_of_view': 'range: full cone angle [rad]',
+    'ray_count': 'range: rays cast per reading',
+    'min_range': 'range: minimum range [m]',
+    'max_range': 'range: maximum range [m]',
+    'rate': 'range: readings per second [Hz]',
+    'mount_xyz': 'range: offset from range_link [m]',
+    'mount_pitch': 'range: pitch down from range_link [rad]',
+    'noise': 'range: Gaussian noise sigma [m]',
+}
+_NODE_DESCRIPTIONS = {
+    'joint_names': 'joint names, head end first',
+    'real_time': 'true: real-time pacing on the node clock; false: as fast as possible, '
+                 'publishing /clock',
+    'publish_rate': 'physics-advance and publish rate [Hz]',
+    'diagnostics_rate': '/diagnostics rate [Hz]',
+    'max_catch_up': 'real time: largest backlog run in one tick [s]; more is dropped and counted',
+    'publish_tf': 'publish odom -> base_link on /tf',
+}
+#: The node's own settings that may change at run time.
+_NODE_RUNTIME = ('publish_rate', 'diagnostics_rate', 'max_catch_up')
 _NODE_NAMES = {f.name for f in fields(NodeSettings)}
+
+
+def _table() -> tuple[ParameterSpec, ...]:
+    core = specs_for(TwinConfig(), _CORE_DESCRIPTIONS, dynamic=('surface',),
+                     read_only=set(_CORE_DESCRIPTIONS) - RUNTIME_FIELDS,
+                     only=list(_CORE_DESCRIPTIONS))
+    sensor = specs_for(RangeSensorConfig(), _SENSOR_DESCRIPTIONS,
+                       read_only=set(_SENSOR_DESCRIPTIONS))
+    node = specs_for(NodeSettings(), _NODE_DESCRIPTIONS,
+                     read_only=set(_NODE_DESCRIPTIONS) - set(_NODE_RUNTIME))
+    # The scene parameter is text (a path or YAML), not the Scene object it becomes.
+    return (tuple(replace(p, default='') if p.name == 'scene' else p for p in core)
+            + tuple(replace(p, name=f'sensor.{p.name}') for p in sensor) + node)
+
+
+#: Every parameter of the node, in declaration order.
+PARAMETERS: tuple[ParameterSpec, ...] = _table()
+#: Names that may change at run time.
+RUNTIME = frozenset(p.name for p in PARAMETERS if not p.read_only)
 
 
 def _surface(value: Any) -> str | float:
@@ -169,13 +168,44 @@ def build(values: Mapping[str, Any]) -> tuple[NodeSettings, TwinConfig, RobotPar
         robot = default_robot().with_overrides({'joint_names': list(settings.joint_names)})
     except (ParameterError, TypeError) as err:
         raise SimConfigError(str(err)) from err
+    _check_rates(settings, config)
     return settings, config, robot
+
+
+def _check_rates(settings: NodeSettings, config: TwinConfig) -> None:
+    if settings.publish_rate > config.physics_rate:
+        raise SimConfigError(f'publish_rate {settings.publish_rate} Hz must not exceed '
+                             f'physics_rate {config.physics_rate} Hz')
 
 
 def rebuild(config: TwinConfig, values: Mapping[str, Any]) -> TwinConfig:
     """``config`` with the run-time parameters among ``values`` replaced (validated)."""
     changes = {k: v for k, v in values.items() if k in RUNTIME and k not in _NODE_NAMES}
     return replace(config, **changes)
+
+
+def update(settings: NodeSettings, config: TwinConfig,
+           changes: Mapping[str, Any]) -> tuple[NodeSettings, TwinConfig]:
+    """
+    The node ``settings`` and core ``config`` with the run-time parameters in ``changes``.
+
+    Validated as at start-up; the other names in ``changes`` are ignored (the runtime refuses
+    a read-only parameter before). SimConfigError says why an update is refused.
+    """
+    node = {k: v for k, v in changes.items() if k in RUNTIME and k in _NODE_NAMES}
+    new_settings, new_config = replace(settings, **node), rebuild(config, changes)
+    _check_rates(new_settings, new_config)
+    return new_settings, new_config
+
+
+def startup_line(config: TwinConfig, settings: NodeSettings, ground_mu: float) -> str:
+    """The node's log line once it is up (tests and launch files wait for ``twin up``)."""
+    pace = 'real time' if settings.real_time else 'as fast as possible, publishing /clock'
+    return (f'twin up: mode {config.mode.value}, control {config.control.value}, surface '
+            f'{config.surface} (ground mu {ground_mu:g}), {len(config.scene.obstacles)} '
+            f'obstacle(s), physics {config.physics_rate:g} Hz x {config.solver_iterations} '
+            f'iterations (residual {config.solver_residual_threshold:g}), publish '
+            f'{settings.publish_rate:g} Hz, {pace}')
 
 
 def topic_names(mode: TwinMode) -> dict[str, str]:

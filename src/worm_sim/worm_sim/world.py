@@ -186,7 +186,7 @@ class World:
             self.client.stepSimulation()
         self._steps += n
 
-    def reset(self, positions: Sequence[float] | None = None) -> None:
+    def reset(self, positions: Sequence[float] | np.ndarray | None = None) -> None:
         """Put the robot back at the origin, lying flat, joints at ``positions`` (default 0)."""
         q = [0.0] * self.robot.n_joints if positions is None else [float(v) for v in positions]
         self.client.resetBasePositionAndOrientation(
@@ -247,14 +247,15 @@ class World:
         """World position of the tail end: ``link_6``'s frame shifted by −l along its x."""
         s = self.client.getLinkState(self.body, self.joint_indices[-1], computeForwardKinematics=1)
         rot = np.array(self.client.getMatrixFromQuaternion(s[5])).reshape(3, 3)
-        return np.array(s[4]) + rot @ np.array([-self.robot.pitch, 0.0, 0.0])
+        return np.asarray(np.array(s[4]) + rot @ np.array([-self.robot.pitch, 0.0, 0.0]),
+                          dtype=float)
 
     def centre_of_mass(self) -> np.ndarray:
         """World position of the robot's centre of mass."""
         base = self.client.getBasePositionAndOrientation(self.body)[0]
         states = self.client.getLinkStates(self.body, self.joint_indices)
         coms = np.vstack([base, [s[0] for s in states]])
-        return (self._masses @ coms) / self._masses.sum()
+        return np.asarray((self._masses @ coms) / self._masses.sum(), dtype=float)
 
     def contacts(self) -> ContactState:
         """Which links touch the ground, and the normal force on each [N]."""

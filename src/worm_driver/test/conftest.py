@@ -12,8 +12,11 @@ import serial
 
 from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.config import DriverConfig
-from worm_driver.driver import BusDriver
+from worm_driver.driver import BusDriver, JointStateSample
 from worm_driver.virtual import VirtualBus
+
+
+NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
 
 
 @pytest.fixture
@@ -73,3 +76,30 @@ def _wait_for(condition: Callable[[], bool], timeout: float = 2.0, poll: float =
 def wait_for() -> Callable[..., bool]:
     """``wait_for(condition, timeout=2.0)``: poll until true; the last value."""
     return _wait_for
+
+
+def _complete(sample: JointStateSample | None) -> bool:
+    return sample is not None and sample.names == NAMES
+
+
+def _spin(driver: BusDriver, until: Callable[[JointStateSample | None], bool] = _complete,
+          timeout: float = 3.0) -> JointStateSample | None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        sample = driver.update().joint_state
+        if until(sample):
+            return sample
+        time.sleep(0.005)
+    raise AssertionError(f'condition not met within {timeout} s; state {driver.state}')
+
+
+@pytest.fixture
+def complete() -> Callable[[JointStateSample | None], bool]:
+    """``complete(sample)``: a joint state of all five joints."""
+    return _complete
+
+
+@pytest.fixture
+def spin() -> Callable[..., JointStateSample | None]:
+    """``spin(driver, until=complete, timeout=3.0)``: update until ``until(sample)``; it."""
+    return _spin

@@ -1,4 +1,3 @@
-import time
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -72,8 +71,9 @@ def test_preset_moves_start_together_on_broadcast_move_start(make_bus, wait_for)
     for sid in (1, 2, 3):
         Servo(bus, sid).preset_move(500, 100)
     assert Servo(bus, 2).read_preset() == (500, 100)
-    time.sleep(0.01)
-    assert vbus.servo(2).position == 415  # nothing moves before MOVE_START
+    # nothing moves before MOVE_START: no move runs, and a read finds the servo where it was
+    assert not any(vbus.servo(i).moving for i in (1, 2, 3))
+    assert Servo(bus, 2).position() == 415
     move_start_all(bus)
     assert wait_for(lambda: all(Servo(bus, i).position() == 500 for i in (1, 2, 3)))
     starts = {vbus.servo(i).last_start for i in (1, 2, 3)}
@@ -86,8 +86,8 @@ def test_move_stop_holds_the_current_angle(make_bus, wait_for):
     s.move(998, 2000)
     assert wait_for(lambda: s.position() > 510)
     stop_all(bus)
-    held = s.position()
-    time.sleep(0.05)
+    held = s.position()  # read after the broadcast: the stop has been handled
+    assert not vbus.servo(1).moving  # no move runs: the shaft holds
     assert abs(s.position() - held) <= 1 and held < 998
 
 
@@ -165,7 +165,9 @@ def test_stalled_servo_does_not_move_and_heats(make_bus):
     bus, vbus = make_bus(faults=Faults(stall={1}))
     s = Servo(bus, 1)
     s.move(700, 0)
-    time.sleep(0.05)
+    assert s.read_move() == (700, 0)  # the move was taken
+    servo = vbus.servo(1)
+    servo.advance(servo.now + 1.0)  # a second of model time
     assert s.position() == 498
     vbus.servo(1).temperature = 80.0
     vbus.servo(1).advance(vbus.servo(1).now + 60.0)

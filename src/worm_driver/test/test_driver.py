@@ -1,11 +1,10 @@
-from collections.abc import Callable
 import math
 import time
 
 import pytest
 
 from worm_description.robot import RAD_PER_UNIT
-from worm_driver.driver import BusDriver, DriverState, JointStateSample
+from worm_driver.driver import DriverState
 from worm_driver.errors import CommandError, MappingError
 from worm_driver.health import Level
 
@@ -13,51 +12,36 @@ from worm_driver.health import Level
 NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
 
 
-def _spin(driver: BusDriver, until: Callable[[JointStateSample | None], bool],
-          timeout: float = 2.0) -> JointStateSample | None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        sample = driver.update().joint_state
-        if until(sample):
-            return sample
-        time.sleep(0.005)
-    raise AssertionError(f'condition not met within {timeout} s; state {driver.state}')
-
-
-def _complete(sample: JointStateSample | None) -> bool:
-    return sample is not None and sample.names == NAMES
-
-
-def test_commands_move_the_virtual_servos_and_joint_states_track_them(rig):
+def test_commands_move_the_virtual_servos_and_joint_states_track_them(rig, spin, complete):
     driver, vbus = rig()
-    _spin(driver, _complete)
+    spin(driver)
     targets = [0.2, -0.1, 0.3, -0.25, 0.15]
     driver.command(NAMES, targets)
-    sample = _spin(driver, lambda s: _complete(s) and all(
+    sample = spin(driver, lambda s: complete(s) and all(
         abs(p - t) < RAD_PER_UNIT for p, t in zip(s.positions, targets, strict=True)))
     assert sample is not None and driver.state is DriverState.ACTIVE
     units = [driver.mapping.to_units(n, t) for n, t in zip(NAMES, targets, strict=True)]
-    _spin(driver, lambda s: [vbus.servo(i).position for i in range(1, 6)] == units)
+    spin(driver, lambda s: [vbus.servo(i).position for i in range(1, 6)] == units)
 
 
-def test_all_five_servos_start_their_move_at_the_same_instant(rig):
+def test_all_five_servos_start_their_move_at_the_same_instant(rig, spin):
     driver, vbus = rig()
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.1] * 5)
     assert len({vbus.servo(i).last_start for i in range(1, 6)}) == 1
 
 
-def test_joints_left_out_of_a_command_hold_their_position(rig):
+def test_joints_left_out_of_a_command_hold_their_position(rig, spin, complete):
     driver, vbus = rig()
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(['joint_3'], [0.2])
-    _spin(driver, lambda s: _complete(s) and abs(s.positions[2] - 0.2) < RAD_PER_UNIT)
+    spin(driver, lambda s: complete(s) and abs(s.positions[2] - 0.2) < RAD_PER_UNIT)
     assert [vbus.servo(i).position for i in (1, 2, 4, 5)] == [498, 415, 476, 366]
 
 
-def test_move_time_is_the_time_since_the_last_command_clamped(rig, wait_for):
+def test_move_time_is_the_time_since_the_last_command_clamped(rig, wait_for, spin):
     driver, vbus = rig(move_time_min_ms=20, move_time_max_ms=500, move_time_ms=300)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.0] * 5)
     assert wait_for(lambda: vbus.servo(1).preset[1] == 300)  # first command: move_time_ms
     t0 = time.monotonic()
@@ -70,9 +54,9 @@ def test_move_time_is_the_time_since_the_last_command_clamped(rig, wait_for):
     assert wait_for(lambda: vbus.servo(1).preset[1] == 20)
 
 
-def test_fixed_move_time_policy_always_uses_move_time_ms(rig, wait_for):
+def test_fixed_move_time_policy_always_uses_move_time_ms(rig, wait_for, spin):
     driver, vbus = rig(move_time='fixed', move_time_ms=250)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.0] * 5)
     driver.command(NAMES, [0.1] * 5)
     want = (driver.mapping.to_units('joint_5', 0.1), 250)
@@ -94,19 +78,19 @@ def test_invalid_commands_are_refused_naming_the_value(rig, names, positions, er
     assert vbus.requests == 0
 
 
-def test_velocity_is_estimated_from_successive_reads(rig):
+def test_velocity_is_estimated_from_successive_reads(rig, spin, complete):
     driver, vbus = rig()
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(['joint_1'], [0.0])
     driver.command(['joint_1'], [1.0])  # 0.02 s min move time: runs at the rated speed
-    sample = _spin(driver, lambda s: _complete(s) and 0.3 < s.positions[0] < 0.7)
+    sample = spin(driver, lambda s: complete(s) and 0.3 < s.positions[0] < 0.7)
     rated = driver.config.robot().servo.max_speed
     assert sample.velocities[0] == pytest.approx(rated, rel=0.2)
 
 
-def test_watchdog_holds_the_servos_when_commands_stop(rig):
+def test_watchdog_holds_the_servos_when_commands_stop(rig, spin):
     driver, vbus = rig(watchdog_timeout=0.1)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [1.0, 0.0, 0.0, 0.0, 0.0])
     events = []
     deadline = time.monotonic() + 2.0
@@ -116,60 +100,62 @@ def test_watchdog_holds_the_servos_when_commands_stop(rig):
     assert any(level is Level.WARN and 'hold' in msg for level, msg in events)
     assert not vbus.servo(1).moving and vbus.servo(1).loaded
     assert 498 < vbus.servo(1).position < 498 + 1.0 / RAD_PER_UNIT - 1
-    assert driver.diagnostics()[0].level is Level.WARN
+    bus = driver.diagnostics()[0]
+    assert bus.level is Level.WARN
+    assert bus.message == 'no joint command within the watchdog timeout: hold applied'
     driver.command(NAMES, [0.0] * 5)
     assert driver.state is DriverState.ACTIVE
 
 
-def test_watchdog_unloads_the_servos_when_told_to(rig, wait_for):
+def test_watchdog_unloads_the_servos_when_told_to(rig, wait_for, spin):
     driver, vbus = rig(watchdog_timeout=0.05, on_timeout='unload')
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.1] * 5)
-    _spin(driver, lambda s: driver.state is DriverState.WATCHDOG)
+    spin(driver, lambda s: driver.state is DriverState.WATCHDOG)
     assert wait_for(lambda: not any(s.loaded for s in vbus.servos))
     driver.command(NAMES, [0.0] * 5)  # a new command loads them again
     assert wait_for(lambda: all(s.loaded for s in vbus.servos))
 
 
-def test_unplug_and_replug_recovers_within_one_second(rig):
+def test_unplug_and_replug_recovers_within_one_second(rig, spin, complete):
     driver, vbus = rig()
-    _spin(driver, _complete)
+    spin(driver)
     vbus.unplug()
-    _spin(driver, lambda s: driver.state is DriverState.DISCONNECTED)
+    spin(driver, lambda s: driver.state is DriverState.DISCONNECTED)
     assert driver.diagnostics()[0].level is Level.ERROR
     for _ in range(20):  # keeps running while the port is gone
         assert driver.update().joint_state is None
     time.sleep(0.3)  # the port stays away for a while, as a person replugs it
     vbus.replug()
     t0 = time.monotonic()
-    _spin(driver, _complete, timeout=1.0)
+    spin(driver, timeout=1.0)
     recovery = time.monotonic() - t0
     assert recovery < 1.0
     assert driver.reconnects == 1 and driver.state is not DriverState.DISCONNECTED
     driver.command(NAMES, [0.05] * 5)
-    _spin(driver, lambda s: _complete(s) and abs(s.positions[0] - 0.05) < RAD_PER_UNIT)
+    spin(driver, lambda s: complete(s) and abs(s.positions[0] - 0.05) < RAD_PER_UNIT)
 
 
-def test_a_servo_that_stops_answering_is_reported_while_the_others_keep_working(rig):
+def test_a_servo_that_stops_answering_is_reported_while_the_others_keep_working(rig, spin):
     driver, vbus = rig(missing_after=2, missing_retry=0.05)
-    _spin(driver, _complete)
+    spin(driver)
     vbus.faults.missing.add(3)
-    sample = _spin(driver, lambda s: s is not None and 'joint_3' not in s.names
+    sample = spin(driver, lambda s: s is not None and 'joint_3' not in s.names
                    and driver.statuses()[2].missing)
     assert sample.names == ('joint_1', 'joint_2', 'joint_4', 'joint_5')
     health = driver.diagnostics()[3]
     assert health.level is Level.ERROR and 'not answering' in health.message
     vbus.faults.missing.clear()
-    _spin(driver, _complete)
+    spin(driver)
     assert not driver.statuses()[2].missing
 
 
-def test_an_overheating_servo_is_unloaded_and_reported_as_error(rig, wait_for):
+def test_an_overheating_servo_is_unloaded_and_reported_as_error(rig, wait_for, spin):
     driver, vbus = rig(telemetry_rate=50.0)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.0] * 5)
     vbus.servo(2).temperature = 80.0
-    _spin(driver, lambda s: driver.statuses()[1].safe)
+    spin(driver, lambda s: driver.statuses()[1].safe)
     assert wait_for(lambda: not vbus.servo(2).loaded)
     health = driver.diagnostics()[2]
     assert health.level is Level.ERROR and 'temperature 80' in health.message
@@ -180,10 +166,10 @@ def test_an_overheating_servo_is_unloaded_and_reported_as_error(rig, wait_for):
         'joint_2', 0.1)
 
 
-def test_a_servo_outside_the_voltage_range_is_made_safe(rig):
+def test_a_servo_outside_the_voltage_range_is_made_safe(rig, spin):
     driver, vbus = rig(telemetry_rate=50.0)
     vbus.servo(4).supply_mv = 5500
-    _spin(driver, lambda s: driver.statuses()[3].safe)
+    spin(driver, lambda s: driver.statuses()[3].safe)
     assert 'voltage 5.50 V outside' in driver.diagnostics()[4].message
 
 
@@ -219,23 +205,22 @@ def test_failed_attempts_are_counted_per_servo_as_timeouts_or_bad_replies(rig):
     assert bad > 2 * failures and timeouts == 0
 
 
-def test_health_is_ok_for_a_quiet_bus_and_stale_before_any_reply(rig):
+def test_health_is_ok_for_a_quiet_bus_and_stale_before_any_reply(rig, spin):
     driver, _ = rig()
     assert all(h.level is Level.STALE for h in driver.diagnostics()[1:])
-    _spin(driver, _complete)
+    spin(driver)
     assert [h.level for h in driver.diagnostics()] == [Level.OK] * 6
 
 
 @pytest.mark.parametrize(('action', 'loaded'), [('hold', True), ('unload', False)])
-def test_shutdown_holds_or_unloads_by_parameter(rig, action, loaded):
+def test_shutdown_holds_or_unloads_by_parameter(rig, action, loaded, spin, wait_for):
     driver, vbus = rig(on_shutdown=action)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.1] * 5)
+    bus = driver.bus
     driver.shutdown()
-    assert driver.state is DriverState.SHUTDOWN
-    deadline = time.monotonic() + 1.0
-    while vbus.requests < 7 and time.monotonic() < deadline:
-        time.sleep(0.001)
-    time.sleep(0.01)
-    assert all(s.loaded is loaded for s in vbus.servos)
+    assert driver.state is DriverState.SHUTDOWN and driver.bus is None
+    sent = bus.counters.requests + bus.counters.writes  # the last one: on_shutdown's broadcast
+    assert wait_for(lambda: vbus.requests == sent), (vbus.requests, sent)
+    assert all(s.loaded is loaded and not s.moving for s in vbus.servos)
     assert driver.update().joint_state is None

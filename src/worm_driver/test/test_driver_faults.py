@@ -2,38 +2,23 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 import math
 import time
 
 import pytest
 
 from worm_description.robot import RAD_PER_UNIT
-from worm_driver.driver import BusDriver, DriverState, JointStateSample
+from worm_driver.driver import BusDriver, DriverState
 from worm_driver.health import Level
 
 
 NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
 
 
-def _spin(driver: BusDriver, until: Callable[[JointStateSample | None], bool],
-          timeout: float = 3.0) -> JointStateSample | None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        sample = driver.update().joint_state
-        if until(sample):
-            return sample
-        time.sleep(0.005)
-    raise AssertionError(f'condition not met within {timeout} s; state {driver.state}')
-
-
-def _complete(sample: JointStateSample | None) -> bool:
-    return sample is not None and sample.names == NAMES
-
-
-def _settled(driver: BusDriver, vbus, target_units: dict[int, int]) -> None:
-    _spin(driver, lambda s: all(abs(vbus.servo(i).position - u) < 1
-                                for i, u in target_units.items()) and _complete(s))
+def _settled(spin, driver: BusDriver, vbus, target_units: dict[int, int]) -> None:
+    spin(driver, lambda s: all(abs(vbus.servo(i).position - u) < 1
+                               for i, u in target_units.items()) and s is not None
+         and s.names == NAMES)
 
 
 def _units(driver: BusDriver, angle: float) -> dict[int, int]:
@@ -44,93 +29,96 @@ def _measured(driver: BusDriver) -> dict[int, int]:
     return {s.servo_id: s.position for s in driver.statuses()}
 
 
-def _command(driver: BusDriver, vbus, names: list[str], positions: list[float]) -> None:
+def _command(wait_for, driver: BusDriver, vbus, names: list[str],
+             positions: list[float]) -> None:
     """Send a command and wait until the virtual servos have started it (writes are async)."""
     starts = [s.last_start for s in vbus.servos]
     driver.command(names, positions)
-    deadline = time.monotonic() + 2.0
-    while any(s.last_start == t for s, t in zip(vbus.servos, starts, strict=True)):
-        assert time.monotonic() < deadline, 'the move did not start'
-        time.sleep(0.002)
+    assert wait_for(lambda: all(s.last_start != t for s, t in zip(vbus.servos, starts,
+                                                                   strict=True))), \
+        'the move did not start'
 
 
-def _no_snap(driver: BusDriver, vbus, before: dict[int, int], ids: tuple[int, ...]) -> None:
-    """For 0.3 s after a command, the servos ``ids`` stay where they measured before it."""
-    end = time.monotonic() + 0.3
-    while time.monotonic() < end:
-        driver.update()
-        for i in ids:
-            assert abs(vbus.servo(i).position - before[i]) <= 8, (i, vbus.servo(i).position)
-        time.sleep(0.01)
+def _no_snap(spin, driver: BusDriver, vbus, before: dict[int, int],
+             ids: tuple[int, ...]) -> None:
+    """Once the command's moves are over, the servos ``ids`` are where they measured before it."""
+    spin(driver, lambda s: s is not None and s.names == NAMES
+         and not any(v.moving for v in vbus.servos))
+    for i in ids:
+        assert abs(vbus.servo(i).position - before[i]) <= 8, (i, vbus.servo(i).position)
 
 
-def test_after_a_watchdog_unload_unnamed_joints_hold_where_they_fell_or_were_pushed(rig):
+def test_after_a_watchdog_unload_unnamed_joints_hold_where_they_fell_or_were_pushed(
+        rig, spin, complete, wait_for):
     driver, vbus = rig({'faults': _faults(limp=300.0)}, on_timeout='unload',
                        watchdog_timeout=0.5)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.1] * 5)
-    _settled(driver, vbus, _units(driver, 0.1))
-    _spin(driver, lambda s: driver.state is DriverState.WATCHDOG)
-    _spin(driver, lambda s: _complete(s) and abs(vbus.servo(5).position - 500) < 1)  # fell
+    _settled(spin, driver, vbus, _units(driver, 0.1))
+    spin(driver, lambda s: driver.state is DriverState.WATCHDOG)
+    spin(driver, lambda s: complete(s) and abs(vbus.servo(5).position - 500) < 1)  # fell
     vbus.servo(4).push(-150)  # and a hand moves the limp joint 4 by 36 degrees
     driver.update()
     before = _measured(driver)
     old = _units(driver, 0.1)
     assert all(abs(before[i] - old[i]) > 40 for i in (2, 3, 4, 5))  # they moved away
-    _command(driver, vbus, ['joint_1'], [0.0])
+    _command(wait_for, driver, vbus, ['joint_1'], [0.0])
     presets = {i: vbus.servo(i).preset[0] for i in (2, 3, 4, 5)}
     assert all(abs(presets[i] - before[i]) <= 8 for i in presets), (presets, before)
     assert all(vbus.servo(i).loaded for i in (2, 3, 4, 5))  # held there, with torque
-    _no_snap(driver, vbus, before, (2, 3, 4, 5))
+    _no_snap(spin, driver, vbus, before, (2, 3, 4, 5))
 
 
-def test_after_a_watchdog_hold_unnamed_joints_hold_where_they_stopped(rig):
+def test_after_a_watchdog_hold_unnamed_joints_hold_where_they_stopped(
+        rig, spin, complete, wait_for):
     driver, vbus = rig(move_time='fixed', move_time_ms=2000, watchdog_timeout=0.4)
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.5] * 5)  # 2 s moves, stopped by the hold after 0.4 s
-    _spin(driver, lambda s: driver.state is DriverState.WATCHDOG)
-    _spin(driver, lambda s: _complete(s) and not any(v.moving for v in vbus.servos))
+    spin(driver, lambda s: driver.state is DriverState.WATCHDOG)
+    spin(driver, lambda s: complete(s) and not any(v.moving for v in vbus.servos))
     driver.update()
     before = _measured(driver)
     old = _units(driver, 0.5)
     assert all(abs(before[i] - old[i]) > 50 for i in (2, 3, 4, 5))
-    _command(driver, vbus, ['joint_1'], [0.0])
+    _command(wait_for, driver, vbus, ['joint_1'], [0.0])
     assert all(abs(vbus.servo(i).preset[0] - before[i]) <= 1 for i in (2, 3, 4, 5))
-    _no_snap(driver, vbus, before, (2, 3, 4, 5))
+    _no_snap(spin, driver, vbus, before, (2, 3, 4, 5))
 
 
-def test_after_a_replug_unnamed_joints_hold_their_measured_position(rig):
+def test_after_a_replug_unnamed_joints_hold_their_measured_position(rig, spin, complete, wait_for):
     driver, vbus = rig({'faults': _faults(limp=300.0)})
-    _spin(driver, _complete)
+    spin(driver)
     driver.command(NAMES, [0.1] * 5)
-    _settled(driver, vbus, _units(driver, 0.1))
+    _settled(spin, driver, vbus, _units(driver, 0.1))
     vbus.unplug()
-    _spin(driver, lambda s: driver.state is DriverState.DISCONNECTED)
+    spin(driver, lambda s: driver.state is DriverState.DISCONNECTED)
     for servo in vbus.servos:
         servo.power_cycle()  # the adapter and the servos lost power: limp
     vbus.servo(2).push(80)
     vbus.replug()
-    _spin(driver, lambda s: _complete(s) and abs(vbus.servo(5).position - 500) < 1)
+    spin(driver, lambda s: complete(s) and abs(vbus.servo(5).position - 500) < 1)
     driver.update()
     before = _measured(driver)
-    _command(driver, vbus, ['joint_1'], [0.1])
+    _command(wait_for, driver, vbus, ['joint_1'], [0.1])
     assert all(abs(vbus.servo(i).preset[0] - before[i]) <= 8 for i in (2, 3, 4, 5))
     assert all(s.loaded for s in vbus.servos)  # LOAD was sent again
-    _no_snap(driver, vbus, before, (2, 3, 4, 5))
+    _no_snap(spin, driver, vbus, before, (2, 3, 4, 5))
 
 
 @pytest.mark.parametrize('speed', [1.0, 2.0])
-def test_a_first_move_after_idle_or_watchdog_runs_no_faster_than_first_move_speed(rig, speed):
+def test_a_first_move_after_idle_or_watchdog_runs_no_faster_than_first_move_speed(
+        rig, speed, spin, wait_for):
     driver, vbus = rig(first_move_speed=speed, watchdog_timeout=1.0)
-    _spin(driver, _complete)
+    spin(driver)
     distance = driver.mapping.to_units('joint_1', 0.6) - _measured(driver)[1]
-    _command(driver, vbus, ['joint_1'], [0.6])
+    _command(wait_for, driver, vbus, ['joint_1'], [0.6])
     expected = math.ceil(distance * RAD_PER_UNIT / speed * 1000)
     assert vbus.servo(1).preset == (driver.mapping.to_units('joint_1', 0.6), expected)
-    _spin(driver, lambda s: driver.state is DriverState.WATCHDOG, timeout=5.0)
-    _command(driver, vbus, ['joint_1'], [0.0])  # after the watchdog: a first move again
+    spin(driver, lambda s: driver.state is DriverState.WATCHDOG, timeout=5.0)
+    _command(wait_for, driver, vbus, ['joint_1'], [0.0])  # after the watchdog: a first move again
     assert vbus.servo(1).preset[1] >= 0.59 / speed * 1000
-    _command(driver, vbus, ['joint_1'], [0.01])  # streaming: the elapsed time, not the limit
+    # streaming: the elapsed time, not the limit
+    _command(wait_for, driver, vbus, ['joint_1'], [0.01])
     assert vbus.servo(1).preset[1] <= 100
 
 
@@ -161,9 +149,10 @@ def _cycles(driver: BusDriver, seconds: float) -> tuple[float, int]:
 
 
 @pytest.mark.parametrize('fault', ['drop=0.33', 'corrupt=0.25'])
-def test_joint_states_keep_60_percent_of_their_rate_under_lost_or_corrupt_replies(rig, fault):
+def test_joint_states_keep_60_percent_of_their_rate_under_lost_or_corrupt_replies(
+        rig, fault, spin):
     driver, vbus = rig(timeout=0.05, retries=2)  # the node's defaults
-    _spin(driver, _complete)
+    spin(driver)
     clean, _ = _cycles(driver, 1.5)
     name, value = fault.split('=')
     setattr(vbus.faults, name, float(value))
@@ -174,9 +163,9 @@ def test_joint_states_keep_60_percent_of_their_rate_under_lost_or_corrupt_replie
     assert sweeps >= 1  # telemetry degrades, it does not stop
 
 
-def test_skipped_telemetry_is_reported_on_the_bus_diagnostic(rig):
+def test_skipped_telemetry_is_reported_on_the_bus_diagnostic(rig, spin):
     driver, vbus = rig(timeout=0.05, retries=2)
-    _spin(driver, _complete)
+    spin(driver)
     vbus.faults.drop = 0.33
     _cycles(driver, 1.5)
     bus = driver.diagnostics()[0]

@@ -43,6 +43,14 @@ def test_bus_health_reports_disconnection_watchdog_and_failures():
     assert flaky.level is Level.WARN and '20% of transactions failed' in flaky.message
 
 
+@pytest.mark.parametrize('action', ['hold', 'unload'])
+def test_the_watchdog_warning_names_the_action_applied(action):
+    health = bus_health(BusStatus('p', 'watchdog', True, on_timeout=action))
+    assert health.level is Level.WARN
+    assert health.message == f'no joint command within the watchdog timeout: {action} applied'
+    assert bus_health(BusStatus('p', 'active', True, on_timeout=action)).message == 'active'
+
+
 @pytest.mark.parametrize(('kwargs', 'match'), [
     ({'homes': (1, 2, 3)}, 'homes has 3 values for 5 servo ids'),
     ({'directions': (1, 1, 2, 1, 1)}, 'joint_3: direction 2 must be 1 or -1'),

@@ -8,7 +8,7 @@ the port disappears, runs the watchdog, reads positions and, at ``telemetry_rate
 voltage and load state, unloading a servo that is too hot or out of its voltage range;
 :meth:`BusDriver.reconfigure` applies a new config while running (a new port reconnects). Bus
 errors never escape: they are counted, logged and reported by :meth:`BusDriver.diagnostics`.
-Per-servo bookkeeping is in :mod:`worm_driver.servo_book`, the port and its backoff in
+Per-servo bookkeeping is in :mod:`worm_driver.servo_ledger`, the port and its backoff in
 :mod:`worm_driver.link`.
 """
 
@@ -29,7 +29,7 @@ from worm_driver.link import Link, OPEN_ERRORS
 from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.protocol import BROADCAST_ID, Command
 from worm_driver.servo import stop_all
-from worm_driver.servo_book import ServoBook
+from worm_driver.servo_ledger import ServoLedger
 from worm_driver.telemetry import TelemetrySchedule
 
 
@@ -53,8 +53,8 @@ class BusDriver(ReadCycle):
         self._link = Link(config, open_port, clock)
         self._clock = clock
         self._log = logger or logging.getLogger('worm_driver.driver')
-        self._book = ServoBook(self.mapping)
-        self._status = self._book.status  # the same dict: the book updates it
+        self._ledger = ServoLedger(self.mapping)
+        self._status = self._ledger.status  # the same dict: the ledger updates it
         self._targets: dict[int, int] = {}
         self._load_sent: dict[int, bool] = dict.fromkeys(self._status, False)
         self._mode = DriverState.IDLE
@@ -143,10 +143,10 @@ class BusDriver(ReadCycle):
         self.limits = config.health_limits()
         self._link.retune(config)
         if {'homes', 'directions'} & set(changed):
-            self._book.forget_motion()  # a velocity across two calibrations would be wrong
+            self._ledger.forget_motion()  # a velocity across two calibrations would be wrong
         now = self._clock()
         self._telemetry.retune(config.telemetry_rate, now)
-        self._book.retry_by(now + config.missing_retry)
+        self._ledger.retry_by(now + config.missing_retry)
         return changed
 
     def shutdown(self) -> None:
@@ -160,7 +160,7 @@ class BusDriver(ReadCycle):
 
     def statuses(self) -> tuple[ServoStatus, ...]:
         """A snapshot of every servo's status, in joint order."""
-        return self._book.snapshot(self.mapping.ids)
+        return self._ledger.snapshot(self.mapping.ids)
 
     def diagnostics(self) -> list[Health]:
         """
@@ -177,7 +177,8 @@ class BusDriver(ReadCycle):
                         telemetry_skipped=skipped,
                         telemetry_age=None if sweep is None else now - sweep,
                         read_cycles=self._window.cycles,
-                        reply_timeout=self._bus.reply_timeout if self._bus is not None else None)
+                        reply_timeout=self._bus.reply_timeout if self._bus is not None else None,
+                        on_timeout=self.config.on_timeout.value)
         return [bus_health(bus)] + [servo_health(s, self.limits, now) for s in self.statuses()]
 
     def _counts(self, now: float) -> Counts:
@@ -228,7 +229,7 @@ class BusDriver(ReadCycle):
             raise ReconfigureError(f'port {config.port!r} at {config.baud} Bd cannot be opened '
                                    f'({err}); keeping {old.port!r}') from err
         self._forget_targets()
-        self._book.forget_motion()
+        self._ledger.forget_motion()
         self._mode = DriverState.IDLE  # the first move on the new port is a first move
         self._event(Level.OK, f'bus: switched from {old.port} to {config.port} at '
                               f'{config.baud} Bd')

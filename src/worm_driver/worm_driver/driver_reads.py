@@ -1,7 +1,7 @@
 """
 The reads of :class:`~worm_driver.driver.BusDriver`'s cycle: positions, then telemetry.
 
-A mixin, so that the driver module stays short: it uses the driver's bus, servo book, mapping,
+A mixin, so that the driver module stays short: it uses the driver's bus, servo ledger, mapping,
 config, telemetry schedule, clock and targets, and does not stand alone.
 """
 
@@ -18,7 +18,7 @@ from worm_driver.health import HealthLimits, Level, ServoStatus
 from worm_driver.mapping import JointMapping
 from worm_driver.protocol import Command
 from worm_driver.servo import Servo
-from worm_driver.servo_book import Event, ServoBook
+from worm_driver.servo_ledger import Event, ServoLedger
 from worm_driver.telemetry import TelemetrySchedule
 
 
@@ -31,7 +31,7 @@ class ReadCycle:
     config: DriverConfig
     mapping: JointMapping
     limits: HealthLimits
-    _book: ServoBook
+    _ledger: ServoLedger
     _status: dict[int, ServoStatus]
     _telemetry: TelemetrySchedule
     _clock: Callable[[], float]
@@ -59,7 +59,7 @@ class ReadCycle:
             units = self._read(sid, Command.POS_READ, now)
             if units is None:
                 continue
-            angle, speed = self._book.position(joint, units, self._clock())
+            angle, speed = self._ledger.position(joint, units, self._clock())
             names.append(joint.name)
             positions.append(angle)
             velocities.append(speed)
@@ -70,8 +70,8 @@ class ReadCycle:
 
     def _read(self, sid: int, command: Command, now: float) -> int | None:
         """One register of one servo (a missing servo only every ``missing_retry``)."""
-        book = self._book
-        if book.skips(sid, now):
+        ledger = self._ledger
+        if ledger.skips(sid, now):
             return None
         bus = self._bus
         assert bus is not None
@@ -80,11 +80,11 @@ class ReadCycle:
         except PortError:
             raise
         except BusError as err:
-            self._note(book.failed(sid, err, bus.last_failures, now, self.config))
+            self._note(ledger.failed(sid, err, bus.last_failures, now, self.config))
             if self._status[sid].missing:
                 self._forget_targets(sid)  # it may come back reset
             return None
-        self._note(book.replied(sid, self._clock(), bus.last_failures))
+        self._note(ledger.replied(sid, self._clock(), bus.last_failures))
         return value
 
     def _note(self, event: Event | None) -> None:
@@ -113,10 +113,10 @@ class ReadCycle:
         if loaded is None or self._bus is None:
             return
         assert temperature is not None and voltage is not None
-        self._book.telemetry(sid, temperature, voltage, loaded, now)
-        safe = self._book.safety(sid, self.limits)
+        self._ledger.telemetry(sid, temperature, voltage, loaded, now)
+        safe = self._ledger.safety(sid, self.limits)
         if safe:  # unload first: if that fails, the next telemetry tries again
             Servo(self._bus, sid).set_loaded(False)
             self._forget_targets(sid)
         if safe is not None:
-            self._note(self._book.set_safe(sid, safe))
+            self._note(self._ledger.set_safe(sid, safe))

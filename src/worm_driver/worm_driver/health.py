@@ -76,6 +76,8 @@ class BusStatus:
     read_cycles: int = 0
     #: The attempt timeout the measured reply times give now [s] (None while disconnected).
     reply_timeout: float | None = None
+    #: The watchdog's action (``on_timeout``: hold or unload), named while it is in force.
+    on_timeout: str = ''
 
 
 def _fmt(value: object) -> str:
@@ -125,7 +127,8 @@ def bus_health(status: BusStatus) -> Health:
     """
     Disconnected ERROR; watchdog, > 5 % failed transactions or much skipped telemetry WARN.
 
-    Telemetry skipped in over 20 % of the read cycles is a WARN; any skipped is named.
+    Telemetry skipped in over 20 % of the read cycles is a WARN; any skipped is named. The
+    watchdog's WARN names the action applied (``...: unload applied``) if ``on_timeout`` is set.
     """
     values = (('port', status.port), ('state', status.state),
               ('reconnects', str(status.reconnects)),
@@ -145,7 +148,9 @@ def bus_health(status: BusStatus) -> Health:
         skipped = (f'telemetry skipped in {status.telemetry_skipped} of {status.read_cycles} '
                    f'read cycles, positions first (last full sweep {age})')
     if status.state == 'watchdog':
-        return Health('bus', Level.WARN, 'no joint command within the watchdog timeout', values)
+        applied = f': {status.on_timeout} applied' if status.on_timeout else ''
+        return Health('bus', Level.WARN,
+                      f'no joint command within the watchdog timeout{applied}', values)
     failed = status.failure_ratio > 0.05
     if failed or status.telemetry_skipped > 0.2 * status.read_cycles:
         failures = f'{status.failure_ratio:.0%} of transactions failed' if failed else ''

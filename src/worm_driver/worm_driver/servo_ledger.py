@@ -1,5 +1,7 @@
 """
-The status ledger of the bus driver: what it knows of each servo, and how the outcome of a read changes it (no I/O).
+The bus driver's status ledger: what it knows of each servo, how a read's outcome changes it.
+
+No I/O.
 
 :class:`ServoLedger` holds one :class:`~worm_driver.health.ServoStatus` per servo and the rules:
 failed attempts counted by cause (no or incomplete reply → ``timeouts``, corrupt or foreign

@@ -1,0 +1,88 @@
+"""
+The ``bus`` node's parameter table and how its values become a validated config (no ROS import).
+
+:data:`PARAMETERS` is the one place the node's parameters are declared: one row per
+:class:`~worm_driver.config.DriverConfig` field, its default taken from the dataclass, its
+description from :data:`DESCRIPTIONS`; the joint set (``ids``, ``joint_names``) is read-only.
+:func:`config_from` builds the start-up config, :func:`reconfigure` a run-time one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import fields, replace
+from typing import Any
+
+from worm_common.parameters import plain, specs_for
+from worm_driver.config import DriverConfig, FIXED_WHILE_RUNNING
+from worm_driver.errors import DriverConfigError
+
+
+__all__ = ['DESCRIPTIONS', 'PARAMETERS', 'RUNTIME', 'config_from', 'reconfigure']
+
+DESCRIPTIONS = {
+    'port': 'serial port of the LX-16A bus adapter',
+    'baud': 'baud rate of the bus',
+    'ids': 'servo bus ID of each joint, in joint order',
+    'joint_names': 'joint names in robot order (head first)',
+    'homes': 'servo units at joint angle 0, per joint',
+    'directions': 'sign of joint angle per servo unit (+1 or -1), per joint',
+    'lower_limits': 'lower joint limit [rad], per joint',
+    'upper_limits': 'upper joint limit [rad], per joint',
+    'clamp': 'clamp commands outside the limits (with a warning) instead of refusing them',
+    'read_rate': 'position read and joint_states rate [Hz]',
+    'telemetry_rate': 'temperature, voltage and load read and servo_states rate [Hz]',
+    'move_time': 'move time policy: elapsed (time since the previous command) or fixed',
+    'move_time_ms': 'move time of fixed moves and of the first move after idle [ms]',
+    'move_time_min_ms': 'shortest elapsed move time [ms]',
+    'move_time_max_ms': 'longest elapsed move time [ms]',
+    'first_move_speed': 'fastest first move after idle, watchdog or reconnect [rad/s]',
+    'watchdog_timeout': 'seconds without joint_commands before on_timeout applies',
+    'on_timeout': 'on watchdog timeout: hold (MOVE_STOP) or unload (torque off)',
+    'on_shutdown': 'at shutdown: hold (MOVE_STOP) or unload (torque off)',
+    'echo': 'adapter echo: off (USB/TTL board), on (one-wire adapter) or auto',
+    'timeout': 'reply timeout of one attempt [s]',
+    'min_timeout': 'shortest reply timeout once reply times are measured [s]',
+    'retries': 'extra attempts of a failed read',
+    'temperature_warn': 'servo temperature WARN threshold [degC]',
+    'temperature_error': 'servo temperature that unloads the servo and reports ERROR [degC]',
+    'voltage_min': 'lowest servo supply voltage; below it the servo is unloaded [V]',
+    'voltage_max': 'highest servo supply voltage; above it the servo is unloaded [V]',
+    'voltage_warn_margin': 'WARN below voltage_min + this margin [V]',
+    'stale_after': 'servo data older than this is STALE on /diagnostics [s]',
+    'missing_after': 'consecutive failed reads after which a servo is reported missing',
+    'missing_retry': 'seconds between single-attempt retries of a missing servo',
+    'reconnect_min': 'first reconnect delay after the port is lost [s]',
+    'reconnect_max': 'longest reconnect delay (the delay doubles up to it) [s]',
+}
+
+#: Parameters that may change at run time (BusDriver.reconfigure applies them; a new port or
+#: baud reconnects): all but the joint set (ids, joint_names), which is read-only.
+RUNTIME = frozenset(f.name for f in fields(DriverConfig)) - FIXED_WHILE_RUNNING
+
+#: Every parameter, in DriverConfig order, with its default.
+PARAMETERS = specs_for(DriverConfig(), DESCRIPTIONS, read_only=FIXED_WHILE_RUNNING)
+
+
+def config_from(values: Mapping[str, Any]) -> DriverConfig:
+    """A validated config from parameter values; DriverConfigError names the bad value."""
+    try:
+        return DriverConfig.from_parameters({k: plain(v) for k, v in values.items()})
+    except TypeError as err:
+        raise DriverConfigError(f'bad bus parameter: {err}') from err
+
+
+def reconfigure(config: DriverConfig, changes: Mapping[str, Any]) -> DriverConfig:
+    """
+    ``config`` with run-time ``changes``; DriverConfigError if one is read-only or invalid.
+
+    Only validates: the node hands the result to :meth:`BusDriver.reconfigure`, which may still
+    refuse it (a port that cannot be opened).
+    """
+    fixed = sorted(set(changes) - RUNTIME)
+    if fixed:
+        raise DriverConfigError(f'parameter(s) {", ".join(fixed)} are read-only at run time')
+    try:
+        return replace(config, **{k: plain(v) for k, v in changes.items()})
+    except TypeError as err:
+        raise DriverConfigError(f'bad bus parameter: {err}') from err

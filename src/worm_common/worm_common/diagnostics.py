@@ -3,7 +3,8 @@
 
 A node hands :class:`Diagnostics` a function returning :class:`~worm_description.health.Health`
 records (its rules, which live in the cores and are tested there); this module is the one
-place they become a ``diagnostic_msgs/DiagnosticArray``.
+place they become a ``diagnostic_msgs/DiagnosticArray``. The message classes load when first
+used, so glue modules can import this one without a runtime.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any
 
-from worm_common import messages
 from worm_description.health import Health
 
 
@@ -22,6 +22,7 @@ Rules = Callable[[], Iterable[Health]]
 
 def diagnostic_array(healths: Iterable[Health], stamp: Any, prefix: str = '') -> Any:
     """A DiagnosticArray of ``healths`` at ``stamp``; names get ``'<prefix>: '`` if given."""
+    from worm_common import messages  # the runtime, loaded when a node first publishes
     statuses = []
     for health in healths:
         name = f'{prefix}: {health.name}' if prefix else health.name
@@ -43,6 +44,7 @@ class Diagnostics:
         self._node = node
         self._rules = rules
         self._prefix = node.get_name() if prefix is None else prefix
+        from worm_common import messages
         self._publisher = node.create_publisher(messages.DiagnosticArray, topic, 10)
         self._timer = node.create_timer(period, self.update)
 

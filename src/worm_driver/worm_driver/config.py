@@ -113,7 +113,8 @@ class DriverConfig:
 
     def _coerce(self, name: str) -> None:
         kind = {f.name: f.type for f in fields(self)}[name]
-        enum = {'move_time': MoveTimePolicy, 'echo': EchoMode}.get(name, SafeAction)
+        enums: dict[str, type[Enum]] = {'move_time': MoveTimePolicy, 'echo': EchoMode}
+        enum = enums.get(name, SafeAction)
         try:
             object.__setattr__(self, name, enum(getattr(self, name)))
         except ValueError:

@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 import logging
 import time
+from typing import TypeVar
 
 from worm_driver.bus import Bus, Transport
 from worm_driver.config import DriverConfig, SafeAction
@@ -35,6 +36,8 @@ from worm_driver.telemetry import TelemetrySchedule
 
 __all__ = ['DIAGNOSTICS_WINDOW', 'BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample',
            'open_serial']
+
+T = TypeVar('T')
 
 #: Seconds of bus counters the failure ratio and the skipped telemetry on /diagnostics cover.
 DIAGNOSTICS_WINDOW = 1.0
@@ -191,7 +194,7 @@ class BusDriver(ReadCycle):
         log = {Level.OK: self._log.info, Level.WARN: self._log.warning}.get(level, self._log.error)
         log(message)
 
-    def _guard(self, action: Callable[[], object]) -> object:
+    def _guard(self, action: Callable[[], T]) -> T | None:
         """Run a bus action; a port error disconnects, other driver errors are recorded."""
         try:
             return action()

@@ -48,6 +48,7 @@ def open_serial(config: DriverConfig) -> Transport:
     import serial
 
     try:
-        return serial.Serial(config.port, config.baud, timeout=config.timeout)
+        port: Transport = serial.Serial(config.port, config.baud, timeout=config.timeout)
     except (serial.SerialException, OSError, ValueError) as err:
         raise PortError(f'cannot open {config.port}: {err}') from err
+    return port

@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
+import sys
+
 from worm_driver.bus_types import BusCounters, Transport
 from worm_driver.errors import PortError
 
 
-try:
-    from termios import error as _TermiosError  # noqa: N812
-except ImportError:  # not POSIX
-    _TermiosError = OSError
-
 __all__ = ['PORT_ERRORS', 'flush', 'read', 'send', 'set_timeout']
 
 #: What a failing port raises: pyserial's SerialException is an OSError, tcflush termios.error.
-PORT_ERRORS = (OSError, _TermiosError)
+PORT_ERRORS: tuple[type[Exception], ...] = (OSError,)
+if sys.platform != 'win32':  # termios is POSIX
+    from termios import error as _TermiosError  # noqa: N812
+    PORT_ERRORS = (OSError, _TermiosError)
 
 
 def flush(transport: Transport, counters: BusCounters) -> None:

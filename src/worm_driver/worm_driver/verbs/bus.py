@@ -16,7 +16,7 @@ import threading
 import time
 from typing import Any, Callable
 
-import yaml
+import yaml  # type: ignore[import-untyped, unused-ignore]  # no types-PyYAML here
 
 from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.errors import BusError, EmulatorError, PortError

@@ -24,17 +24,11 @@ from worm_common.node_main import spin_node
 from worm_common.parameters import declare, on_change
 from worm_common.refusals import RefusalLog
 from worm_common.stamps import stamp_seconds
+from worm_control import supervision
 from worm_control.config import ControllerConfig
 from worm_control.controller_msgs import command_msg, state_msg
 from worm_control.controller_params import build_controller, config_changes, PARAMETERS, SPECS
 from worm_control.errors import ConfigError, ControlError, InputError
-from worm_control.supervision import (
-    control_health,
-    failed_status,
-    STARTING,
-    status_after,
-    trusted_stamp,
-)
 from worm_description.health import Health
 
 
@@ -51,7 +45,7 @@ class ControllerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any without
         self._controller = declare(self, SPECS, build_controller, 'controller parameters')
         self._refusals = {topic: RefusalLog(prefix=f'refused a {topic} message: ')
                           for topic in ('joint_setpoints', 'joint_states')}
-        self._status = STARTING
+        self._status = supervision.STARTING
         self._waiting_said = False
         self._commands = self.create_publisher(messages.JointState, 'joint_commands', 10)
         self._state = self.create_publisher(messages.ControllerState, 'controller/state', 10)
@@ -80,7 +74,7 @@ class ControllerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any without
         now = self.get_clock().now().nanoseconds * 1e-9
         try:
             setter(list(msg.name), list(msg.position), list(msg.velocity),
-                   stamp=trusted_stamp(stamp_seconds(msg.header.stamp), now))
+                   stamp=supervision.trusted_stamp(stamp_seconds(msg.header.stamp), now))
         except InputError as err:
             line = self._refusals[topic].note(str(err), time.monotonic())
             if line is not None:
@@ -105,10 +99,10 @@ class ControllerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any without
         try:
             out = self._controller.update(now)
         except ControlError as err:
-            self._status = failed_status(err)
+            self._status = supervision.failed_status(err)
             self.get_logger().error(self._status.message, throttle_duration_sec=2.0)
             return
-        self._status = status_after(out, self._status)
+        self._status = supervision.status_after(out, self._status)
         if out.command is None:
             if not self._waiting_said:
                 self._waiting_said = True
@@ -121,9 +115,9 @@ class ControllerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any without
         self._state.publish(state_msg(out, ns))
 
     def _health(self) -> Sequence[Health]:
-        refused = self._refusals
-        return [control_health(self._status, self.config, refused['joint_setpoints'].count,
-                               refused['joint_states'].count, self.get_fully_qualified_name())]
+        setpoints, states = (self._refusals[t].count for t in ('joint_setpoints', 'joint_states'))
+        return [supervision.control_health(self._status, self.config, setpoints, states,
+                                           self.get_fully_qualified_name())]
 
 
 def main(args: list[str] | None = None) -> int:

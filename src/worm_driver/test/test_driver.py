@@ -125,7 +125,11 @@ def test_unplug_and_replug_recovers_within_one_second(rig, spin, complete):
     assert driver.diagnostics()[0].level is Level.ERROR
     for _ in range(20):  # keeps running while the port is gone
         assert driver.update().joint_state is None
-    time.sleep(0.3)  # the port stays away for a while, as a person replugs it
+    # The port stays away for a while, as a person replugs it, and the driver keeps retrying
+    # (its backoff grows from 0.05 s); no joint state meanwhile.
+    away = time.monotonic() + 0.3
+    spin(driver, lambda s: s is None and time.monotonic() > away and 'cannot open'
+         in driver.last_error)
     vbus.replug()
     t0 = time.monotonic()
     spin(driver, timeout=1.0)

@@ -1,10 +1,18 @@
-"""The recorder's ROS source (worm_bag.runtime_source) when its subscription thread fails."""
+"""The recorder's ROS source (worm_bag.runtime_source): its failures, and no DDS in worm_bag."""
 
 from __future__ import annotations
 
+import ast
+import json
+import os
+from pathlib import Path
+import subprocess
 import sys
 
 from tests.support import ProcessGroup
+
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 SCRIPT = '''
@@ -54,3 +62,50 @@ def test_a_failed_subscription_thread_stops_the_recording_with_its_reason(
     assert 'recording stopped: the subscription thread failed: ValueError: a callback failed' \
         in line, proc.output
     assert proc.wait() == 0, proc.output
+
+
+def test_no_worm_bag_module_imports_dds() -> None:
+    dds = ('cyclonedds', 'worm_common.dds', 'rclpy')
+    found = []
+    for path in sorted((ROOT / 'src' / 'worm_bag' / 'worm_bag').rglob('*.py')):
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ''] if isinstance(node, ast.ImportFrom) else [])
+            found += [f'{path.name}: {n}' for n in names if n.split('.')[0] in dds
+                      or n.startswith('worm_common.dds')]
+    assert not found, found
+
+
+BLOCKED = '''
+import importlib, json, pkgutil, sys
+sys.modules['cyclonedds'] = None  # import cyclonedds raises ImportError
+sys.modules['rclpy'] = None
+import worm_bag
+failed = {}
+for info in pkgutil.walk_packages(worm_bag.__path__, 'worm_bag.'):
+    try:
+        importlib.import_module(info.name)
+    except Exception as err:
+        failed[info.name] = repr(err)
+loaded = sorted(m for m in sys.modules
+                if m == 'worm_common.ros' or m.startswith('worm_common.dds'))
+from worm_common.errors import RuntimeBackendError
+from worm_bag.runtime_source import RuntimeSource
+try:
+    RuntimeSource('recorder')
+    made = 'made'
+except RuntimeBackendError as err:
+    made = str(err)
+print(json.dumps({'failed': failed, 'made': made, 'runtime_loaded': loaded}))
+'''
+
+
+def test_every_worm_bag_module_imports_with_cyclonedds_and_rclpy_blocked() -> None:
+    env = {k: v for k, v in os.environ.items() if k != 'WORM_RUNTIME'}
+    out = subprocess.run([sys.executable, '-c', BLOCKED], capture_output=True, text=True,
+                         timeout=120, check=True, env=env)
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    assert found['failed'] == {}
+    assert found['runtime_loaded'] == []
+    # Only making a source loads the runtime, and it says what is missing.
+    assert 'the DDS backend needs the cyclonedds package' in found['made']

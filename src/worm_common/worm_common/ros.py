@@ -9,19 +9,26 @@ Node modules import ROS only through this module (and ``worm_common.messages``):
 
 ``WORM_RUNTIME=rclpy`` or ``WORM_RUNTIME=dds`` forces a backend; a forced backend that cannot be
 loaded is an error that says why. ``BACKEND`` names the one in use.
+
+One name is ours, not rclpy's: ``GraphWaiter(context)``, whose ``wait(timeout_sec)`` sleeps until
+the ROS graph changes (True) or the timeout. rclpy has no public graph-event wait, so under rclpy
+it sleeps out the timeout and says True (look again); ``close()`` ends it.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 import importlib
 import os
+import time
+from typing import Any
 
 from worm_common.errors import RuntimeBackendError
 
 
 __all__ = [
     'BACKEND', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy', 'ExternalShutdownException',
-    'FloatingPointRange', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
+    'FloatingPointRange', 'GraphWaiter', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
     'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'init', 'ok',
     'qos_profile_sensor_data', 'qos_profile_system_default', 'select_backend', 'shutdown', 'spin',
@@ -53,8 +60,24 @@ def select_backend(env: dict[str, str] | None = None) -> str:
     return 'dds'
 
 
-BACKEND = select_backend()
+class _SleepingGraphWaiter:
+    """rclpy has no public wait on graph events: ``wait`` sleeps out the timeout."""
 
+    def __init__(self, context: object, entities: Sequence[object] = ()) -> None:
+        self._context = context
+
+    def wait(self, timeout_sec: float) -> bool:
+        """Sleep ``timeout_sec``; True: the graph may have changed, look again."""
+        time.sleep(timeout_sec)
+        return True
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+BACKEND = select_backend()
+#: The graph waiter of the backend (see the module's docstring).
+GraphWaiter: Any
 
 if BACKEND == 'rclpy':
     from rcl_interfaces.msg import (
@@ -80,7 +103,8 @@ if BACKEND == 'rclpy':
     )
     from rclpy.time import Time
 
-    def init(**kwargs: object) -> None:
+    def init(*, args: list[str] | None = None, context: Any = None, domain_id: int | None = None,
+             signal_handler_options: Any = None) -> None:
         """``rclpy.init``, with SIGINT's KeyboardInterrupt back first (worm_common.startup).
 
         rclpy's handler chains to the handler it finds; the start-up guard's SIG_DFL would
@@ -90,7 +114,10 @@ if BACKEND == 'rclpy':
 
         from worm_common.startup import restore_keyboard_interrupt
         restore_keyboard_interrupt()
-        rclpy.init(**kwargs)  # type: ignore[arg-type]
+        rclpy.init(args=args, context=context, domain_id=domain_id,
+                   signal_handler_options=signal_handler_options)
+
+    GraphWaiter = _SleepingGraphWaiter
 else:
     from worm_common.dds import (
         init,
@@ -101,6 +128,7 @@ else:
         spin_until_future_complete,
         try_shutdown,
     )
+    from worm_common.dds import waiting as _waiting
     from worm_common.dds.executor import ExternalShutdownException, SingleThreadedExecutor
     from worm_common.dds.node import Node
     from worm_common.dds.parameter import (
@@ -120,3 +148,5 @@ else:
         ReliabilityPolicy,
     )
     from worm_common.dds.time import Clock, ClockType, Duration, Time
+
+    GraphWaiter = _waiting.GraphWaiter

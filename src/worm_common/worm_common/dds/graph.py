@@ -19,11 +19,26 @@ from cyclonedds.builtin import (
 from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
+from cyclonedds.qos import Policy
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
-from worm_common.dds.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_cyclone
+from worm_common.dds.endpoint_info import (
+    NODE_NAME_UNKNOWN,
+    NODE_NAMESPACE_UNKNOWN,
+    parse_type_hash,
+    TopicEndpointInfo,
+    TopicEndpointTypeEnum,
+)
+from worm_common.dds.qos import (
+    DurabilityPolicy,
+    from_cyclone,
+    HistoryPolicy,
+    QoSProfile,
+    to_cyclone,
+)
 from worm_common.dds.typesupport import message_class, type_hash
+from worm_common.errors import InterfaceError
 from worm_common.typestore import normalize_type_name
 
 
@@ -31,6 +46,17 @@ __all__ = ['Graph', 'NodeEntry']
 
 _INFO_TYPE = 'rmw_dds_common/msg/ParticipantEntitiesInfo'
 _ALIVE = SampleState.Any | ViewState.Any | InstanceState.Alive
+_KINDS = {'pub': TopicEndpointTypeEnum.PUBLISHER, 'sub': TopicEndpointTypeEnum.SUBSCRIPTION}
+
+
+class _Announced:
+    """A node another participant announced: its name, namespace and endpoint GIDs."""
+
+    def __init__(self, info: Any) -> None:
+        self.name = str(info.node_name)
+        self.namespace = str(info.node_namespace)
+        # 16 bytes since Jazzy (earlier distributions padded the GUID to 24).
+        self.gids = {bytes(g.data)[:16] for g in (*info.reader_gid_seq, *info.writer_gid_seq)}
 
 
 class NodeEntry:
@@ -72,7 +98,7 @@ class Graph:
         self._participants = BuiltinDataReader(participant, BuiltinTopicDcpsParticipant)
         self._participants_alive = ReadCondition(self._participants, _ALIVE)
         self._info_cls = info_cls
-        self._remote: dict[bytes, list[tuple[str, str]]] = {}
+        self._remote: dict[bytes, list[_Announced]] = {}
 
     # Our own nodes -------------------------------------------------------------------------
     def add_node(self, entry: NodeEntry) -> None:
@@ -123,11 +149,7 @@ class Graph:
         for _kind, name, type_name, _sample in self.endpoints():
             if not name.startswith('rt/'):
                 continue
-            try:
-                ros_type = normalize_type_name(type_name)
-            except Exception:  # a non-ROS type on a ROS-looking name: list it raw
-                ros_type = type_name
-            found.setdefault(name[2:], set()).add(ros_type)
+            found.setdefault(name[2:], set()).add(_demangled(type_name))
         return sorted((name, sorted(types)) for name, types in found.items())
 
     def count(self, kind: str, fq_name: str) -> int:
@@ -135,17 +157,66 @@ class Graph:
         wanted = 'rt' + fq_name
         return sum(1 for k, name, _t, _s in self.endpoints() if k == kind and name == wanted)
 
+    def endpoints_info(self, kind: str, dds_topic: str,
+                       demangle: bool = True) -> list[TopicEndpointInfo]:
+        """Alive publishers ('pub') or subscriptions ('sub') on DDS topic ``dds_topic``.
+
+        As rmw_dds_common's graph cache: the owning node from ``ros_discovery_info`` (or
+        ``_NODE_NAME_UNKNOWN_``), the ROS type name if ``demangle`` (else the DDS one), the
+        USER_DATA type hash, the 16-byte GUID and the offered or requested QoS.
+        """
+        owners = self._owners()
+        found = []
+        for k, name, type_name, sample in self.endpoints():
+            if k != kind or name != dds_topic:
+                continue
+            gid = sample.key.bytes
+            node = owners.get(gid, (NODE_NAME_UNKNOWN, NODE_NAMESPACE_UNKNOWN))
+            user_data = sample.qos[Policy.Userdata]
+            found.append(TopicEndpointInfo(
+                node_name=node[0], node_namespace=node[1],
+                topic_type=_demangled(type_name) if demangle else type_name,
+                topic_type_hash=parse_type_hash(None if user_data is None else user_data.data),
+                endpoint_type=_KINDS[kind], endpoint_gid=list(gid),
+                qos_profile=from_cyclone(sample.qos)))
+        return found
+
+    def _take_announcements(self) -> None:
+        for sample in self._info_reader.take(N=100000):
+            if sample.sample_info.valid_data:
+                self._remote[bytes(sample.gid.data)] = [
+                    _Announced(n) for n in sample.node_entities_info_seq]
+
+    def _alive_participants(self) -> set[bytes]:
+        return {p.key.bytes for p in self._participants.read(
+            N=100000, condition=self._participants_alive) if hasattr(p, 'key')}
+
+    def _owners(self) -> dict[bytes, tuple[str, str]]:
+        """(node name, namespace) by endpoint GID, of every announced node and ours."""
+        self._take_announcements()
+        alive = self._alive_participants()
+        owners = {gid: (node.name, node.namespace) for key, nodes in self._remote.items()
+                  if key in alive for node in nodes for gid in node.gids}
+        with self._lock:
+            for entry in self._nodes:
+                owners.update((g, (entry.name, entry.namespace))
+                              for g in (*entry.readers, *entry.writers))
+        return owners
+
     def node_names_and_namespaces(self) -> list[tuple[str, str]]:
         """Every node announced on ros_discovery_info in the domain, ours included."""
-        for sample in self._info_reader.take(N=100000):
-            if not sample.sample_info.valid_data:
-                continue
-            key = bytes(sample.gid.data)
-            self._remote[key] = [(n.node_name, n.node_namespace)
-                                 for n in sample.node_entities_info_seq]
-        alive = {p.key.bytes for p in self._participants.read(
-            N=100000, condition=self._participants_alive) if hasattr(p, 'key')}
-        names = {pair for key, nodes in self._remote.items() if key in alive for pair in nodes}
+        self._take_announcements()
+        alive = self._alive_participants()
+        names = {(node.name, node.namespace) for key, nodes in self._remote.items()
+                 if key in alive for node in nodes}
         with self._lock:
             names.update((n.name, n.namespace) for n in self._nodes)
         return sorted(names)
+
+
+def _demangled(type_name: str) -> str:
+    """The ROS name of a DDS type name; a non-ROS type keeps its DDS name (rmw's demangle)."""
+    try:
+        return normalize_type_name(type_name)
+    except InterfaceError:
+        return type_name

@@ -6,6 +6,7 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from worm_common.dds.context import Context, get_default_context
+from worm_common.dds.endpoint_info import TopicEndpointInfo
 from worm_common.dds.entities import period_from_seconds, Publisher, Subscription, Timer
 from worm_common.dds.graph import NodeEntry
 from worm_common.dds.logging import get_logger, RcutilsLogger
@@ -15,7 +16,12 @@ from worm_common.dds.params import ParameterStore
 from worm_common.dds.qos import as_profile, QoSProfile, ReliabilityPolicy
 from worm_common.dds.time import Clock, ROSClock, Time
 from worm_common.dds.typesupport import message_class
-from worm_common.names import fully_qualified_node_name, resolve_node_identity, resolve_topic_name
+from worm_common.names import (
+    dds_topic_name,
+    fully_qualified_node_name,
+    resolve_node_identity,
+    resolve_topic_name,
+)
 from worm_common.paramfile import parameter_overrides
 from worm_common.rosargs import parse_ros_args, RosArgs
 
@@ -251,6 +257,25 @@ class Node(ParameterStore):
     def count_subscribers(self, topic_name: str) -> int:
         """Subscriptions on ``topic_name`` (resolved) in the domain."""
         return self._context.graph.count('sub', self.resolve_topic_name(topic_name))
+
+    def get_publishers_info_by_topic(self, topic_name: str,
+                                     no_mangle: bool = False) -> list[TopicEndpointInfo]:
+        """Publishers on a topic: node, type, type hash, GID and offered QoS of each.
+
+        ``topic_name`` is expanded and remapped, as rclpy does; with ``no_mangle`` it is a DDS
+        topic name used as it is, and the types are DDS type names.
+        """
+        return self._info_by_topic('pub', topic_name, no_mangle)
+
+    def get_subscriptions_info_by_topic(self, topic_name: str,
+                                        no_mangle: bool = False) -> list[TopicEndpointInfo]:
+        """Subscriptions on a topic: as get_publishers_info_by_topic, with requested QoS."""
+        return self._info_by_topic('sub', topic_name, no_mangle)
+
+    def _info_by_topic(self, kind: str, topic_name: str,
+                       no_mangle: bool) -> list[TopicEndpointInfo]:
+        name = topic_name if no_mangle else dds_topic_name(self.resolve_topic_name(topic_name))
+        return self._context.graph.endpoints_info(kind, name, demangle=not no_mangle)
 
     def get_node_names_and_namespaces(self) -> list[tuple[str, str]]:
         """(name, namespace) of every node announced in the domain."""

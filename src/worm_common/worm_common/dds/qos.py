@@ -18,7 +18,7 @@ from cyclonedds.util import duration
 __all__ = [
     'DurabilityPolicy', 'HistoryPolicy', 'LivelinessPolicy', 'QoSProfile', 'ReliabilityPolicy',
     'qos_profile_parameter_events', 'qos_profile_parameters', 'qos_profile_sensor_data',
-    'qos_profile_services_default', 'qos_profile_system_default', 'to_cyclone',
+    'qos_profile_services_default', 'qos_profile_system_default', 'from_cyclone', 'to_cyclone',
 ]
 
 
@@ -151,3 +151,37 @@ def to_cyclone(profile: QoSProfile, type_hash: str | None = None, *,
     if text:
         policies.append(Policy.Userdata(text.encode()))
     return Qos(*policies)
+
+
+def from_cyclone(qos: Qos) -> QoSProfile:
+    """The profile of a discovered endpoint's Cyclone QoS, as rmw_cyclonedds reads it back.
+
+    A policy the discovery data lacks, or one rmw has no name for (transient or persistent
+    durability, liveliness by participant), is UNKNOWN; keep-all has depth 0.
+    """
+    history, depth = HistoryPolicy.UNKNOWN, 0
+    found = qos[Policy.History]
+    if found == Policy.History.KeepAll:
+        history = HistoryPolicy.KEEP_ALL
+    elif isinstance(found, Policy.History.KeepLast):
+        history, depth = HistoryPolicy.KEEP_LAST, int(found.depth)
+    reliability = ReliabilityPolicy.UNKNOWN
+    found = qos[Policy.Reliability]
+    if found == Policy.Reliability.BestEffort:
+        reliability = ReliabilityPolicy.BEST_EFFORT
+    elif isinstance(found, Policy.Reliability.Reliable):
+        reliability = ReliabilityPolicy.RELIABLE
+    durability = DurabilityPolicy.UNKNOWN
+    found = qos[Policy.Durability]
+    if found == Policy.Durability.Volatile:
+        durability = DurabilityPolicy.VOLATILE
+    elif found == Policy.Durability.TransientLocal:
+        durability = DurabilityPolicy.TRANSIENT_LOCAL
+    liveliness = LivelinessPolicy.UNKNOWN
+    found = qos[Policy.Liveliness]
+    if isinstance(found, Policy.Liveliness.Automatic):
+        liveliness = LivelinessPolicy.AUTOMATIC
+    elif isinstance(found, Policy.Liveliness.ManualByTopic):
+        liveliness = LivelinessPolicy.MANUAL_BY_TOPIC
+    return QoSProfile(history=history, depth=depth, reliability=reliability,
+                      durability=durability, liveliness=liveliness)

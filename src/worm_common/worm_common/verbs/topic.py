@@ -123,20 +123,10 @@ def _list(args: argparse.Namespace) -> int:
 def _echo_qos(s: _Session, topic: str) -> Any:
     """Reliable/transient-local only if every publisher offers it (ros2cli's choice)."""
     ros = s.ros
-    reliable, latched = True, True
-    graph = getattr(s.node.context, 'graph', None)
-    if graph is not None:
-        from cyclonedds.qos import Policy
-        pubs = [e[3] for e in graph.endpoints() if e[0] == 'pub' and e[1] == 'rt' + topic]
-        for sample in pubs:
-            reliable &= sample.qos[Policy.Reliability] != Policy.Reliability.BestEffort
-            latched &= sample.qos[Policy.Durability] == Policy.Durability.TransientLocal
-        if not pubs:
-            reliable, latched = True, False
-    else:
-        for info in s.node.get_publishers_info_by_topic(topic):
-            reliable &= info.qos_profile.reliability == ros.ReliabilityPolicy.RELIABLE
-            latched &= info.qos_profile.durability == ros.DurabilityPolicy.TRANSIENT_LOCAL
+    infos = s.node.get_publishers_info_by_topic(topic)
+    reliable = all(i.qos_profile.reliability == ros.ReliabilityPolicy.RELIABLE for i in infos)
+    latched = bool(infos) and all(
+        i.qos_profile.durability == ros.DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
     return ros.QoSProfile(
         depth=10,
         reliability=ros.ReliabilityPolicy.RELIABLE if reliable else

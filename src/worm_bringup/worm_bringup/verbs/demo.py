@@ -69,7 +69,7 @@ def _stop(proc: subprocess.Popen[bytes]) -> int:
 
 def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started: float) -> str:
     """Wait for the system, run the gait; '' on success, else what went wrong."""
-    from worm_bringup.demo_node import DemoMonitor, GaitRequest, spin_until
+    from worm_bringup.demo_monitor import DemoMonitor, GaitRequest, spin_until
     from worm_common import ros
     ros.init(args=[])
     node = DemoMonitor('/worm', _say)

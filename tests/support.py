@@ -1,11 +1,17 @@
-"""Helpers of the system tests: isolated ROS environments and managed processes."""
+"""
+Helpers of the system tests: isolated ROS environments, managed processes, their JSON records.
+
+A probe prints each message it receives as one JSON line; ``collect`` and ``wait_record`` wait
+for such records (by topic and predicate) as the process prints them.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Iterator, Sequence
+import importlib.util
 import json
 import os
 from pathlib import Path
-import queue
 import re
 import shutil
 import signal
@@ -13,10 +19,17 @@ import subprocess
 import sys
 import threading
 import time
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any
 
 
 VENV_BIN = Path(sys.executable).parent
+#: How long a wait for output lasts by default [s] (a probe's start-up on a loaded machine).
+TIMEOUT = 15.0
+#: How often a wait calls its ``every`` [s].
+EVERY = 0.05
+#: How many of the last lines a failed wait shows.
+TAIL = 20
+Record = dict[str, Any]
 
 
 def executable(name: str, package: str | None = None) -> str:
@@ -41,22 +54,21 @@ def executable(name: str, package: str | None = None) -> str:
 WORM = executable('worm', 'worm_common')
 
 
-def processes_marked(base: str) -> list[tuple[int, str]]:
-    """(pid, command line) of live processes whose ``WORM_TEST_TMP`` is under ``base``."""
-    found = []
-    for entry in Path('/proc').iterdir():
-        if not entry.name.isdigit() or int(entry.name) == os.getpid():
-            continue
-        try:
-            environ = (entry / 'environ').read_bytes().split(b'\0')
-            state = (entry / 'stat').read_text().rsplit(')', 1)[1].split()[0]
-            cmdline = (entry / 'cmdline').read_bytes().replace(b'\0', b' ')
-        except OSError:  # gone meanwhile, or not ours to read
-            continue
-        if state != 'Z' and any(v.startswith(b'WORM_TEST_TMP=' + base.encode())
-                                for v in environ):
-            found.append((int(entry.name), cmdline.decode('utf-8', 'replace').strip()))
-    return found
+def _src_test_module(name: str) -> Any:
+    """A module of src/worm_common/test, loaded by path (that test tree stands alone)."""
+    path = Path(__file__).resolve().parent.parent / 'src' / 'worm_common' / 'test' / f'{name}.py'
+    spec = importlib.util.spec_from_file_location(f'worm_common_test_{name}', path)
+    assert spec is not None and spec.loader is not None, path
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_LEFT = _src_test_module('test_zz_no_process_left')
+#: (pid, command line) of the live processes whose ``WORM_TEST_TMP`` is under a base directory.
+processes_marked: Callable[[str], list[tuple[int, str]]] = _LEFT.processes_marked
+#: ``processes_marked(base)`` once each has exited or a timeout [s] has passed.
+left_running: Callable[..., list[tuple[int, str]]] = _LEFT.left_running
 
 
 def ros_environment(domain_id: int, tmp_path: Path) -> dict[str, str]:
@@ -84,7 +96,8 @@ class Proc:
         self.name = name
         self.argv = list(argv)
         self.lines: list[str] = []
-        self._new: queue.Queue[str] = queue.Queue()
+        self._grown = threading.Condition()     # notified on each new line and at the end
+        self._eof = False
         self.popen = subprocess.Popen(
             self.argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
             bufsize=1, start_new_session=True)
@@ -94,33 +107,66 @@ class Proc:
     def _read(self) -> None:
         assert self.popen.stdout is not None
         for line in self.popen.stdout:
-            line = line.rstrip('\n')
-            self.lines.append(line)
-            self._new.put(line)
-        self._new.put('\0EOF')
+            with self._grown:
+                self.lines.append(line.rstrip('\n'))
+                self._grown.notify_all()
+        with self._grown:
+            self._eof = True
+            self._grown.notify_all()
+
+    def _ended(self) -> bool:
+        """Whether all output is in: read to its end, or the process exited (reader drained)."""
+        if self._eof:
+            return True
+        if self.popen.poll() is None:
+            return False
+        self._reader.join(timeout=1.0)  # what it printed before it exited; a child may hold on
+        return True
+
+    def follow(self, start: int = 0, timeout: float = TIMEOUT,
+               every: Callable[[], object] | None = None) -> Iterator[tuple[int, str]]:
+        """
+        (index, line) of each output line from line ``start`` on, waiting for new ones.
+
+        Ends when ``timeout`` has passed or the output has ended. ``every``, if given, is called
+        at once and then every ``EVERY`` seconds while it waits (to repeat an order, say).
+        """
+        deadline = time.monotonic() + timeout
+        seen, call_at = start, time.monotonic()
+        while True:
+            ended = self._ended()     # first: the lines read next hold all there will be
+            new = self.lines[seen:]
+            yield from enumerate(new, seen)
+            seen += len(new)
+            now = time.monotonic()
+            if ended or now >= deadline:
+                return
+            if every is not None and now >= call_at:
+                every()
+                call_at = now + EVERY
+            wake = min(deadline, call_at) if every is not None else deadline
+            self._wait_past(seen, wake - now)
+
+    def _wait_past(self, seen: int, timeout: float) -> None:
+        """Return once there are more than ``seen`` lines or the output ended, or at timeout."""
+        with self._grown:
+            self._grown.wait_for(lambda: len(self.lines) > seen or self._eof, timeout)
+
+    def failure(self, missing: str, timeout: float) -> AssertionError:
+        """The error of a wait that did not see ``missing``: why, and the last lines printed."""
+        code = self.popen.poll()
+        why = (f'exited ({code})' if code is not None else 'its output ended' if self._eof
+               else f'not within {timeout} s')
+        tail = '\n'.join(f'  | {line}' for line in self.lines[-TAIL:])
+        return AssertionError(f'{self.name}: {missing}: {why}; its last lines:\n{tail}')
 
     def wait_for(self, pattern: str, timeout: float = 20.0) -> re.Match[str]:
         """Wait until a line matches ``pattern`` (regex); AssertionError on timeout or exit."""
         rx = re.compile(pattern)
-        for line in list(self.lines):
-            m = rx.search(line)
-            if m:
+        for _, line in self.follow(0, timeout):
+            if m := rx.search(line):
                 return m
-        deadline = time.monotonic() + timeout
-        while True:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise AssertionError(f'{self.name}: no line matching {pattern!r} in {timeout} s')
-            try:
-                line = self._new.get(timeout=left)
-            except queue.Empty:
-                continue
-            if line == '\0EOF':
-                raise AssertionError(
-                    f'{self.name} exited ({self.popen.poll()}) before printing {pattern!r}')
-            m = rx.search(line)
-            if m:
-                return m
+        raise self.failure(f'no line matching {pattern!r}', timeout)
 
     def signal(self, sig: int = signal.SIGINT) -> None:
         """Send ``sig`` to the process."""
@@ -186,32 +232,44 @@ class ProcessGroup:
         return ''.join(out)
 
 
-def json_records(proc: Proc, start: int = 0) -> Iterator[tuple[int, dict[str, Any]]]:
-    """(line index, record) of every JSON line a probe printed, from line ``start`` on."""
-    for i, line in enumerate(list(proc.lines[start:]), start):
+def topic_of(record: Record) -> str:
+    """A record's topic; the virtual bus's state records, which name none, are ``state``."""
+    return str(record.get('topic', 'state' if 'state' in record else ''))
+
+
+def _json(lines: Iterable[tuple[int, str]]) -> Iterator[tuple[int, Record]]:
+    for i, line in lines:
         if line.startswith('{'):
             yield i, json.loads(line)
 
 
-def collect(proc: Proc, topic: str, count: int, where: Callable[[dict], bool] = lambda r: True,
-            after: int = 0, timeout: float = 10.0) -> tuple[list[dict[str, Any]], int]:
-    """
-    ``count`` records of ``topic`` after line ``after`` matching ``where``; the next line.
+def json_records(proc: Proc, start: int = 0, topic: str | None = None
+                 ) -> Iterator[tuple[int, Record]]:
+    """(line index, record) of each JSON line ``proc`` has printed from line ``start`` on."""
+    for i, rec in _json(enumerate(list(proc.lines[start:]), start)):
+        if topic is None or topic_of(rec) == topic:
+            yield i, rec
 
-    A record names its topic in ``topic``; the virtual bus's state records, which have none,
-    count as topic ``state``.
+
+def collect(proc: Proc, topic: str, count: int, where: Callable[[Record], object] = lambda r: True,
+            after: int = 0, timeout: float = TIMEOUT,
+            every: Callable[[], object] | None = None) -> tuple[list[Record], int]:
     """
-    deadline = time.monotonic() + timeout
-    found: list[dict[str, Any]] = []
-    seen = after
-    while time.monotonic() < deadline:
-        for i, rec in json_records(proc, seen):
-            seen = i + 1
-            if rec.get('topic', 'state' if 'state' in rec else '') == topic and where(rec):
-                found.append(rec)
-                if len(found) == count:
-                    return found, seen
-        if proc.popen.poll() is not None:
-            break
-        time.sleep(0.01)  # a poll of the collected output, bounded by the deadline
-    raise AssertionError(f'{proc.name}: {len(found)} of {count} {topic} records in {timeout} s')
+    ``count`` records of ``topic`` from line ``after`` on matching ``where``; the next line.
+
+    Waits for them as ``proc`` prints them (``Proc.follow``, which calls ``every`` meanwhile);
+    AssertionError with the last lines printed if they do not come within ``timeout``.
+    """
+    found: list[Record] = []
+    for i, rec in _json(proc.follow(after, timeout, every)):
+        if topic_of(rec) == topic and where(rec):
+            found.append(rec)
+            if len(found) == count:
+                return found, i + 1
+    raise proc.failure(f'{len(found)} of {count} {topic} records as expected', timeout)
+
+
+def wait_record(proc: Proc, topic: str, where: Callable[[Record], object] = lambda r: True,
+                after: int = 0, timeout: float = TIMEOUT) -> Record:
+    """The first record of ``topic`` from line ``after`` on matching ``where`` (``collect``)."""
+    return collect(proc, topic, 1, where, after, timeout)[0][0]

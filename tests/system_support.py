@@ -8,10 +8,9 @@ import os
 from pathlib import Path
 import shlex
 import subprocess
-import time
 from typing import Any
 
-from tests.support import Proc, ProcessGroup, WORM
+from tests.support import collect, json_records, Proc, ProcessGroup, WORM
 from worm_description.robot import default_robot
 
 
@@ -53,27 +52,17 @@ class Probe:
         return len(self.proc.lines)
 
     def records(self, topic: str, after: int = 0) -> Iterator[Record]:
-        for i, line in enumerate(list(self.proc.lines[after:]), after):
-            if line.startswith('{'):
-                rec = json.loads(line)
-                if rec.get('topic') == topic:
-                    rec['line'] = i
-                    yield rec
+        """The ``topic`` records printed from line ``after`` on, each with its ``line``."""
+        for i, rec in json_records(self.proc, after, topic):
+            rec['line'] = i
+            yield rec
 
-    def wait(self, topic: str, pred: Callable[[Record], bool] = lambda r: True, after: int = 0,
-             timeout: float = 10.0) -> Record:
-        """The first ``topic`` record from line ``after`` on matching ``pred``."""
-        deadline = time.monotonic() + timeout
-        while True:
-            for rec in self.records(topic, after):
-                after = rec['line'] + 1
-                if pred(rec):
-                    return rec
-            if self.proc.popen.poll() is not None:
-                raise AssertionError(f'probe exited ({self.proc.popen.poll()})')
-            if time.monotonic() > deadline:
-                raise AssertionError(f'no {topic} record as expected in {timeout} s')
-            time.sleep(0.05)        # poll interval of the collected output, bounded
+    def wait(self, topic: str, pred: Callable[[Record], object] = lambda r: True,
+             after: int = 0, timeout: float = 10.0) -> Record:
+        """The first ``topic`` record from line ``after`` on matching ``pred``, with its line."""
+        found, following = collect(self.proc, topic, 1, pred, after, timeout)
+        found[0]['line'] = following - 1
+        return found[0]
 
     def flowing(self, topics: tuple[str, ...], after: int) -> None:
         """Each of ``topics`` carries a message after line ``after``."""

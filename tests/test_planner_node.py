@@ -8,14 +8,13 @@ import math
 import os
 from pathlib import Path
 import re
-import time
 from typing import Any
 
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from tests.support import Proc, ProcessGroup
+from tests.support import collect, json_records, Proc, ProcessGroup
 from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
 from worm_gait.planner import GaitPlanner
@@ -53,32 +52,13 @@ class Probe:
         self.send(command={'action': action, **fields})
 
     def records(self, topic: str, start: int = 0) -> list[Record]:
-        out = []
-        for line in self.proc.lines[start:]:
-            if line.startswith('{'):
-                rec = json.loads(line)
-                if rec.get('topic') == topic:
-                    out.append(rec)
-        return out
+        return [rec for _, rec in json_records(self.proc, start, topic)]
 
-    def wait(self, topic: str, pred: Callable[[Record], bool], timeout: float = 10.0,
+    def wait(self, topic: str, pred: Callable[[Record], object], timeout: float = 10.0,
              every: Callable[[], None] | None = None) -> Record:
         """The first new ``topic`` record matching ``pred``; moves the cursor past it."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            lines = self.proc.lines
-            for i in range(self.cursor, len(lines)):
-                if lines[i].startswith('{'):
-                    rec = json.loads(lines[i])
-                    if rec.get('topic') == topic and pred(rec):
-                        self.cursor = i + 1
-                        return rec
-            if self.proc.popen.poll() is not None:
-                raise AssertionError(f'probe exited ({self.proc.popen.poll()})')
-            if every is not None:
-                every()
-            time.sleep(0.05)        # poll interval, not synchronisation
-        raise AssertionError(f'no {topic} record matching the condition in {timeout} s')
+        found, self.cursor = collect(self.proc, topic, 1, pred, self.cursor, timeout, every)
+        return found[0]
 
     def status(self, state: PlannerState, timeout: float = 10.0, **fields: Any) -> Record:
         """Wait for a new status with ``state`` and the given field values."""

@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 import json
 import math
 from pathlib import Path
 import signal
 import subprocess
 import sys
-import time
 from typing import Any
 
 import pytest
 
-from tests.support import Proc, ProcessGroup
+from tests.support import Proc, ProcessGroup, wait_record
 from worm_common import ros
 from worm_sim.errors import CommandError, SimConfigError
 from worm_sim.twin_loop import loop_health, TickLoop
@@ -28,25 +26,6 @@ PARAM_CHECK = NODES / 'param_check.py'
 NAMES = ['joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5']
 POSE = [0.0, 0.3, -0.3, 0.0, 0.0]
 Record = dict[str, Any]
-
-
-def wait_record(proc: Proc, topic: str, pred: Callable[[Record], bool] = lambda r: True,
-                timeout: float = 15.0) -> Record:
-    """The first JSON line of ``proc`` on ``topic`` satisfying ``pred`` (polled, bounded)."""
-    deadline = time.monotonic() + timeout
-    seen = 0
-    while time.monotonic() < deadline:
-        lines = proc.lines
-        for line in lines[seen:]:
-            if line.startswith('{'):
-                rec = json.loads(line)
-                if rec.get('topic') == topic and pred(rec):
-                    return rec
-        seen = len(lines)
-        if proc.popen.poll() is not None:
-            raise AssertionError(f'{proc.name} exited ({proc.popen.poll()})')
-        time.sleep(0.05)        # poll interval, not synchronisation
-    raise AssertionError(f'{proc.name}: no {topic} record as expected in {timeout} s')
 
 
 def near(values: list[float], target: list[float], tol: float) -> bool:

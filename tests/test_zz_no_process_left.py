@@ -3,18 +3,18 @@ The suite cleans up after itself: no process it started is still running at its 
 
 Every process a system test starts carries ``WORM_TEST_TMP`` (tests/support.py) under this
 run's base temporary directory, and so do their children (a ``ros2`` daemon included). This
-test runs last (tests/conftest.py orders it so) and looks for any such process in /proc.
+test runs last (tests/conftest.py orders it so) and looks for any such process in /proc, with
+the lookup of src/worm_common/test/test_zz_no_process_left.py (colcon test runs that one alone).
 Executables are found as ``ros2 run`` finds them (tests/support.executable).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-import time
 
 import pytest
 
-from tests.support import executable, processes_marked
+from tests.support import executable, left_running
 
 
 def test_executables_are_found_in_a_colcon_install_as_ros2_run_finds_them(
@@ -30,8 +30,5 @@ def test_executables_are_found_in_a_colcon_install_as_ros2_run_finds_them(
 
 def test_no_process_of_the_suite_is_left_running(tmp_path_factory: pytest.TempPathFactory
                                                  ) -> None:
-    base = str(tmp_path_factory.getbasetemp())
-    deadline = time.monotonic() + 10.0
-    while (left := processes_marked(base)) and time.monotonic() < deadline:
-        time.sleep(0.2)  # a poll, bounded: processes stopped by the last teardown may be exiting
+    left = left_running(str(tmp_path_factory.getbasetemp()))
     assert not left, 'left running:\n' + '\n'.join(f'{pid}: {cmd}' for pid, cmd in left)

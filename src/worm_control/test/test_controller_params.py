@@ -14,7 +14,6 @@ from worm_control.controller_params import (
     config_value,
     GAINS,
     LIMITS,
-    PARAMETERS,
     SPECS,
 )
 from worm_control.errors import ConfigError
@@ -42,12 +41,6 @@ def test_table_defaults_are_the_config_defaults() -> None:
     assert rows['joint_names'].default == list(default_robot().joint_names)
     assert [s.name for s in SPECS if s.read_only] == ['joint_names']
     assert not any(s.dynamic for s in SPECS if s.name not in GAINS + LIMITS)
-
-
-def test_parameters_view_names_the_config_field_of_every_settable_row() -> None:
-    assert 'joint_names' not in PARAMETERS
-    assert PARAMETERS['rate'][2] == 'period' and PARAMETERS['kp'][:2] == (
-        0.7, 'proportional gain K_p, scalar (every joint) or one value per joint')
 
 
 def test_rate_converts_to_a_period() -> None:

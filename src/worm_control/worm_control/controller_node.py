@@ -27,12 +27,12 @@ from worm_common.stamps import stamp_seconds
 from worm_control import supervision
 from worm_control.config import ControllerConfig
 from worm_control.controller_msgs import command_msg, state_msg
-from worm_control.controller_params import build_controller, config_changes, PARAMETERS, SPECS
+from worm_control.controller_params import build_controller, config_changes, SPECS
 from worm_control.errors import ConfigError, ControlError, InputError
 from worm_description.health import Health
 
 
-__all__ = ['ControllerNode', 'main', 'PARAMETERS']
+__all__ = ['ControllerNode', 'main']
 
 Setter = Callable[..., None]
 

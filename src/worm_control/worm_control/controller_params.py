@@ -21,7 +21,7 @@ from worm_control.errors import ConfigError
 from worm_description.robot import default_robot
 
 
-__all__ = ['GAINS', 'LIMITS', 'PARAMETERS', 'RATE_RANGE', 'SPECS', 'build_controller',
+__all__ = ['GAINS', 'LIMITS', 'RATE_RANGE', 'SPECS', 'build_controller',
            'config_changes', 'config_value']
 
 _DEFAULTS = ControllerConfig.create()
@@ -70,11 +70,6 @@ def _specs() -> tuple[ParameterSpec, ...]:
 
 #: Every parameter of the controller node, in declaration order.
 SPECS = _specs()
-#: name → (default, description, config field) of the settable rows (the table as the node
-#: exported it before :data:`SPECS`; tests/test_controller_node.py reads it).
-PARAMETERS: dict[str, tuple[Any, str, str]] = {
-    s.name: (s.default, s.description, 'period' if s.name == 'rate' else s.name)
-    for s in SPECS if not s.read_only}
 
 
 def config_value(name: str, value: Any) -> tuple[str, Any]:

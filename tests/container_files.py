@@ -1,15 +1,15 @@
 """
-Readers for the container and CI files and what they refer to (tests/test_docker_files.py).
+Readers for the container and CI files and what they refer to (tests/test_docker_*.py).
 
-A Dockerfile parser with a scope check of its variables, the literal arguments of the packages'
-setup.py files (console scripts, requirements), the dependency keys of their package.xml, and
-the shell commands of Markdown code blocks and scripts. Static: no Docker engine, no network.
+A Dockerfile parser, the compose services and the workflow, the literal arguments of the
+packages' setup.py files (console scripts, requirements), the dependency keys of their
+package.xml, and the shell commands of Markdown code blocks and scripts. Static: no Docker
+engine, no network.
 """
 
 from __future__ import annotations
 
 import ast
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 import re
@@ -18,6 +18,7 @@ from typing import Any
 
 from packaging.requirements import Requirement
 from packaging.specifiers import SpecifierSet
+import yaml
 
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -30,12 +31,6 @@ COMPOSE_FILE = 'docker/compose.yaml'
 #: image or runner has.
 IMAGE_ENV = {'ros': {'ROS_DISTRO', 'LANG', 'LC_ALL'}}
 ALWAYS_SET = {'HOME', 'PATH', 'PWD', 'USER', 'SHELL'}
-#: Docker's predefined build arguments (usable without ARG).
-PREDEFINED_ARGS = {'HTTP_PROXY', 'HTTPS_PROXY', 'FTP_PROXY', 'NO_PROXY', 'ALL_PROXY',
-                   'http_proxy', 'https_proxy', 'ftp_proxy', 'no_proxy', 'all_proxy'}
-#: Instructions in which Docker itself substitutes variables (RUN leaves them to the shell).
-SUBSTITUTED = {'ADD', 'COPY', 'ENV', 'EXPOSE', 'FROM', 'LABEL', 'STOPSIGNAL', 'USER', 'VOLUME',
-               'WORKDIR', 'ONBUILD', 'ARG'}
 _VAR = re.compile(r'\$(?:\{([A-Za-z_]\w*)(?:[:?+-][^}]*)?\}|([A-Za-z_]\w*))')
 ASSIGNED = re.compile(r'(?:^|[\s;&|(])(?:export\s+)?([A-Za-z_]\w*)=')
 IMAGE_REF = re.compile(r'[a-z0-9]+(?:[._/-][a-z0-9]+)*(?::\w[\w.-]{0,127})?'
@@ -108,12 +103,6 @@ def arg_defaults(instructions: list[Instruction]) -> dict[str, str | None]:
     return out
 
 
-def _env_names(args: str) -> set[str]:
-    if '=' not in args.split()[0]:
-        return {args.split()[0]}      # legacy form ENV NAME value
-    return set(re.findall(r'(?:^|\s)([A-Za-z_]\w*)=', args))
-
-
 def unquoted_shell(script: str) -> str:
     """``script`` without its single-quoted parts (the shell does not expand them)."""
     return re.sub(r"'[^']*'", "''", script)
@@ -146,57 +135,22 @@ def resolved_bases(preamble: list[Instruction], stages: list[Stage]) -> list[str
     return out
 
 
-def _stage_unknowns(stage: Stage, global_args: set[str],
-                    inherited: set[str]) -> Iterator[tuple[int, str, str]]:
-    """(line, instruction, variable) of each use of a variable not in scope there."""
-    known = set(inherited) | ALWAYS_SET | PREDEFINED_ARGS
-    for ins in stage.instructions:
-        if ins.keyword in SUBSTITUTED:
-            used = variables_used(ins.args.partition('=')[2] if ins.keyword == 'ARG' else ins.args)
-        elif ins.keyword == 'RUN':
-            script = unquoted_shell(ins.args)
-            known |= set(ASSIGNED.findall(script))
-            used = variables_used(script)
-        else:
-            used = set()
-        for name in sorted(used - known):
-            hint = ' (a global ARG: declare it again in the stage)' if name in global_args else ''
-            yield ins.line, ins.keyword, name + hint
-        if ins.keyword == 'ARG':
-            known.add(ins.args.partition('=')[0].strip())
-        elif ins.keyword == 'ENV':
-            known |= _env_names(ins.args)
+# --- compose, workflow, setup files, READMEs and commands -------------------------------------
+
+def compose_services() -> dict[str, Any]:
+    """The services of docker/compose.yaml."""
+    services: dict[str, Any] = yaml.safe_load(
+        (DOCKER / 'compose.yaml').read_text(encoding='utf-8'))['services']
+    return services
 
 
-def dockerfile_unknown_variables(text: str) -> list[str]:
-    """Every variable ``text`` uses where no ARG, ENV or base image sets it."""
-    preamble, stages = parse_dockerfile(text)
-    defaults = arg_defaults(preamble)
-    global_args = set(defaults)
-    problems = [f'FROM {s.base}: ${name} ' + ('has no default' if name in defaults
-                                              else 'is not a global ARG')
-                for s in stages for name in sorted(variables_used(s.base))
-                if defaults.get(name) is None]
-    if problems:
-        return problems   # the bases do not resolve
-    env_of: dict[str, set[str]] = {}
-    for stage, base in zip(stages, resolved_bases(preamble, stages), strict=True):
-        if base.startswith('stage:'):
-            inherited = env_of[base[len('stage:'):]]
-        else:
-            inherited = IMAGE_ENV.get(base.split(':')[0].split('/')[-1], set())
-        problems += [f'line {line} {keyword}: ${name}' for line, keyword, name in
-                     _stage_unknowns(stage, global_args, inherited)]
-        env = set(inherited)
-        for ins in stage.instructions:
-            if ins.keyword == 'ENV':
-                env |= _env_names(ins.args)
-        if stage.name:
-            env_of[stage.name] = env
-    return problems
+def github_workflow() -> dict[Any, Any]:
+    """The repository's GitHub workflow (there is one)."""
+    files = sorted(WORKFLOWS.glob('*.y*ml'))
+    assert len(files) == 1, files
+    loaded: dict[Any, Any] = yaml.safe_load(files[0].read_text(encoding='utf-8'))
+    return loaded
 
-
-# --- setup files, READMEs and commands ----------------------------------------------------------
 
 def _setup_kwargs(setup: Path) -> dict[str, Any]:
     """The literal keyword arguments of the setup() call in ``setup``."""

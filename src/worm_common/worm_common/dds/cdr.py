@@ -17,7 +17,7 @@ from functools import cache
 import struct
 from typing import Any
 
-from rosbags.typesys.base import Nodetype
+from rosbags.interfaces import Nodetype
 
 from worm_common.typestore import typestore
 
@@ -44,7 +44,8 @@ class Codec:
 def codec(cls: type) -> Codec:
     """The compiled codec of a class made by :mod:`worm_common.dds.typesupport`."""
     ser, des = _functions(cls)
-    name = cls.__ros_type__  # type: ignore[attr-defined]
+    generated: Any = cls  # its __ros_type__ and deserialize are made at run time
+    name = generated.__ros_type__
 
     def serialize(msg: Any) -> bytes:
         buf = bytearray(_HEADER)
@@ -57,7 +58,7 @@ def codec(cls: type) -> Codec:
 
     def deserialize(data: bytes) -> Any:
         if data[:2] != _HEADER[:2]:
-            return cls.deserialize(data)  # type: ignore[attr-defined]
+            return generated.deserialize(data)
         try:
             return des(bytes(data), 4)[0]
         except (struct.error, IndexError, UnicodeError) as err:
@@ -68,15 +69,17 @@ def codec(cls: type) -> Codec:
 @cache
 def _functions(cls: type) -> tuple[Callable[..., None], Callable[..., Any]]:
     """Generate, compile and return (ser(msg, buf), des(data, pos) -> (msg, pos)) of ``cls``."""
-    fields = [(name, (Nodetype.BASE, (kind, 0))) for name, kind in cls.__wire_leading__]
-    fields += list(typestore().fielddefs[cls.__ros_type__][1])
+    generated: Any = cls  # its __ros_type__ and __wire_leading__ are set at run time
+    fields: list[tuple[str, Any]] = [(name, (Nodetype.BASE, (kind, 0)))
+                                     for name, kind in generated.__wire_leading__]
+    fields += list(typestore().fielddefs[generated.__ros_type__][1])
     env: dict[str, Any] = {'_C': cls, '_new': object.__new__, '_Z': _ZEROS,
                            '_pack': struct.pack, '_unpack': struct.unpack_from}
     gen = _Generator(env)
     source = '\n'.join(['def ser(m, b):', *gen.serializer(fields), '',
                         'def des(d, p):', '  o = _new(_C)', *gen.deserializer(fields),
                         '  return o, p'])
-    exec(compile(source, f'<cdr {cls.__ros_type__}>', 'exec'), env)
+    exec(compile(source, f'<cdr {generated.__ros_type__}>', 'exec'), env)
     return env['ser'], env['des']
 
 
@@ -98,7 +101,8 @@ class _Generator:
         from worm_common.dds.typesupport import message_class
         self.count += 1
         name = f'_f{self.count}'
-        self.env[name] = _functions(message_class(ros_name))[which]
+        nested: type = message_class(ros_name)
+        self.env[name] = _functions(nested)[which]
         return name
 
     @staticmethod

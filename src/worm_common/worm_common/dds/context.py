@@ -28,6 +28,7 @@ from cyclonedds.topic import Topic
 
 from worm_common.dds import logging as dds_logging
 from worm_common.dds.config import cyclone_config, discovery_options, domain_id_from_env
+from worm_common.dds.graph import Graph
 from worm_common.errors import RuntimeBackendError
 from worm_common.rosargs import parse_ros_args, RosArgs
 from worm_common.startup import startup_guarded
@@ -56,9 +57,8 @@ class Context:
         self.ros_args: RosArgs = parse_ros_args([])[0]
         self.domain_id = 0
         self._domain: Domain | None = None
-        self._participant: DomainParticipant | None = None
-        self._topics: dict[str, Topic] = {}
-        self.graph: Any = None
+        self._participant: tuple[DomainParticipant, Graph] | None = None
+        self._topics: dict[str, Topic[Any]] = {}
 
     def init(self, args: list[str] | None = None, *, domain_id: int | None = None) -> None:
         """Parse the global ``--ros-args`` of ``args`` (default ``sys.argv``) and initialise."""
@@ -102,12 +102,20 @@ class Context:
     @property
     def participant(self) -> DomainParticipant:
         """The process's participant, created on first use."""
+        return self._made()[0]
+
+    @property
+    def graph(self) -> Graph:
+        """The ROS graph over the participant's discovery, made with the participant."""
+        return self._made()[1]
+
+    def _made(self) -> tuple[DomainParticipant, Graph]:
         with self._lock:
             if self._participant is None:
                 self._participant = self._create_participant()
             return self._participant
 
-    def _create_participant(self) -> DomainParticipant:
+    def _create_participant(self) -> tuple[DomainParticipant, Graph]:
         config = cyclone_config(discovery_options())
         _log.debug('Cyclone DDS config for domain %d: %s', self.domain_id, config)
         try:
@@ -118,11 +126,9 @@ class Context:
             raise RuntimeBackendError(
                 f'cannot create a DDS participant in domain {self.domain_id}: {err}; '
                 f'config: {config or "(Cyclone defaults)"}') from err
-        from worm_common.dds.graph import Graph
-        self.graph = Graph(participant)
-        return participant
+        return participant, Graph(participant)
 
-    def topic(self, fq_name: str, msg_type: type) -> Topic:
+    def topic(self, fq_name: str, msg_type: type[Any]) -> Topic[Any]:
         """The DDS topic ``rt<fq_name>`` of ``msg_type``, created once per process."""
         with self._lock:
             key = f'{fq_name}|{msg_type.__idl_typename__}'

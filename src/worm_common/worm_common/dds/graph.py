@@ -114,6 +114,11 @@ class Graph:
                 self._nodes.remove(entry)
         self.publish()
 
+    def has_node(self, entry: NodeEntry) -> bool:
+        """True while ``entry`` is registered (between add_node and remove_node)."""
+        with self._lock:
+            return entry in self._nodes
+
     def publish(self) -> None:
         """Publish this participant's ParticipantEntitiesInfo (a full snapshot)."""
         node_cls = message_class('rmw_dds_common/msg/NodeEntitiesInfo')

@@ -221,7 +221,7 @@ class Node(ParameterStore):
         return True
 
     def _graph_changed(self) -> None:
-        if self._context.graph is not None and self._entry in self._context.graph._nodes:
+        if self._context.graph.has_node(self._entry):
             self._context.graph.publish()
         self._wake()
 
@@ -242,8 +242,7 @@ class Node(ParameterStore):
         for service in self._services:
             service.destroy()
         self._services = []
-        if self._context.graph is not None:
-            self._context.graph.remove_node(self._entry)
+        self._context.graph.remove_node(self._entry)
 
     # Graph ---------------------------------------------------------------------------------
     def get_topic_names_and_types(self, no_demangle: bool = False) -> list[tuple[str, list[str]]]:

@@ -51,6 +51,7 @@ class Parameter:
             """The type of a Python value; TypeError if it has none."""
             if value is None:
                 return cls.NOT_SET
+            kind: type
             for kind, scalar in ((bool, cls.BOOL), (int, cls.INTEGER), (float, cls.DOUBLE),
                                  (str, cls.STRING)):
                 if isinstance(value, kind):

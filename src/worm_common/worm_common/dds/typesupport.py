@@ -13,10 +13,11 @@ import dataclasses
 from functools import cache, lru_cache
 from typing import Any
 
-from cyclonedds.idl import IdlMeta, IdlStruct
-from cyclonedds.idl import types as t
+from cyclonedds.idl import make_idl_struct
+from cyclonedds.idl import types as idl_types
+from cyclonedds.idl.annotations import final
+from rosbags.interfaces import Nodetype
 from rosbags.typesys import get_typestore, Stores
-from rosbags.typesys.base import Nodetype
 from rosbags.typesys.store import Typestore
 
 from worm_common.errors import InterfaceError
@@ -25,6 +26,8 @@ from worm_common.typestore import dds_type_name, normalize_type_name, typestore
 
 __all__ = ['message_class', 'ros_type_name', 'type_hash']
 
+#: cyclonedds' IDL types, subscripted at run time (``__class_getitem__``): untyped for mypy.
+t: Any = idl_types
 # rosidl maps char to uint8 and byte to octet.
 _BASE: dict[str, Any] = {
     'bool': bool, 'byte': t.uint8, 'char': t.uint8, 'int8': t.int8, 'uint8': t.uint8,
@@ -80,7 +83,7 @@ def _field(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
 
 
 @cache
-def message_class(name: str) -> type[IdlStruct]:
+def message_class(name: str) -> type[Any]:
     """The IdlStruct class of ROS message ``name`` (``pkg/msg/Name`` or ``pkg/Name``)."""
     return _build(normalize_type_name(name), ())
 
@@ -90,39 +93,39 @@ SERVICE_HEADER = (('client_guid', 'uint64'), ('sequence_number', 'int64'))
 
 
 @cache
-def service_wire_class(name: str) -> type[IdlStruct]:
+def service_wire_class(name: str) -> type[Any]:
     """``pkg/srv/Name_Request`` or ``_Response`` with rmw_cyclonedds' header fields first."""
     return _build(normalize_type_name(name), SERVICE_HEADER)
 
 
-def _build(ros_name: str, leading: tuple[tuple[str, Any], ...]) -> type[IdlStruct]:
+def _build(ros_name: str, leading: tuple[tuple[str, Any], ...]) -> type[Any]:
     store = typestore()
     try:
         consts, fields = store.fielddefs[ros_name]
     except KeyError:
         raise InterfaceError(f'unknown message type {ros_name!r}') from None
-    base = ros_name.rsplit('/', 1)[1]
-    namespace = IdlMeta.__prepare__(base, (IdlStruct,), typename=dds_type_name(ros_name))
-    namespace['__idl_annotations__']['extensibility'] = 'final'
+    idl: dict[str, Any] = {}
+    defaults: dict[str, Any] = {}
     for fname, kind in leading:
-        namespace['__annotations__'][fname] = _BASE[kind]
-        namespace[fname] = 0
+        idl[fname], defaults[fname] = _BASE[kind], 0
     for fname, desc in fields:
-        idl, factory = _field(desc)
-        namespace['__annotations__'][fname] = idl
+        idl[fname], factory = _field(desc)
         default = _DEFAULTS.get((ros_name, fname))
         if default is not None:
-            namespace[fname] = default
+            defaults[fname] = default
         elif desc[0] == Nodetype.BASE:
-            namespace[fname] = factory()
+            defaults[fname] = factory()
         else:
-            namespace[fname] = dataclasses.field(default_factory=factory)
-    cls = IdlMeta(base, (IdlStruct,), namespace)
+            defaults[fname] = dataclasses.field(default_factory=factory)
+    base = ros_name.rsplit('/', 1)[1]
+    cls: type[Any] = final(make_idl_struct(base, dds_type_name(ros_name), idl, dataclassify=False))
+    for fname, default in defaults.items():
+        setattr(cls, fname, default)
     cls = dataclasses.dataclass(cls)
     for cname, _ctype, value in consts:
         setattr(cls, cname, value)
-    cls.__ros_type__ = ros_name  # type: ignore[attr-defined]
-    cls.__wire_leading__ = leading  # type: ignore[attr-defined]
+    cls.__ros_type__ = ros_name
+    cls.__wire_leading__ = leading
     cls.__module__ = 'worm_common.messages.' + ros_name.split('/')[0]
     return cls
 

@@ -32,3 +32,16 @@ def test_monitor_refuses_bad_settings_and_sizes() -> None:
         DivergenceMonitor(5, 0, 0.1)
     with pytest.raises(SimConfigError, match='needs 5 joint positions'):
         DivergenceMonitor(5, 1, 0.1).update(0, [0] * 4, [0] * 5)
+
+
+def test_monitor_retunes_window_and_threshold_or_refuses_them() -> None:
+    mon = DivergenceMonitor(1, window=1.0, threshold=0.5)
+    report = mon.update(0.0, [0.0], [0.2])
+    assert report.level is Level.OK
+    mon.retune(2.0, 0.1)
+    assert mon.report().level is Level.WARN and mon.window == 2.0
+    with pytest.raises(SimConfigError, match='window -1 s must be > 0'):
+        mon.retune(-1, 0.1)
+    with pytest.raises(SimConfigError, match='threshold nan rad'):
+        mon.retune(1.0, float('nan'))
+    assert (mon.window, mon.threshold) == (2.0, 0.1)

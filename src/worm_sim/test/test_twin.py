@@ -1,3 +1,4 @@
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -118,3 +119,51 @@ def test_a_stamped_command_acts_from_its_step_not_from_the_start_of_the_advance(
         assert 0.0 < moved_late < moved_early
         late.advance(0.01)                         # 10 ms on: where the unstamped one was
         assert late.world.joint_positions()[1] == pytest.approx(moved_early, abs=2e-3)
+
+
+def test_reconfigure_retunes_the_divergence_and_keeps_the_samples() -> None:
+    cfg = TwinConfig(mode='twin', divergence_threshold=0.5, divergence_window=1.0, **FAST)
+    with TwinCore(cfg) as core:
+        for _ in range(10):
+            core.advance(0.02)
+            report = core.measure([0.1] * 5)
+        assert report.level.name == 'OK'
+        core.reconfigure(replace(cfg, divergence_threshold=0.05, divergence_window=3.0,
+                                 shadow_time_constant=0.01))
+        assert core.config.divergence_window == 3.0
+        assert (core.divergence.window, core.divergence.threshold) == (3.0, 0.05)
+        report = core.divergence.report()
+        assert report.samples == 10 and report.level.name == 'WARN'
+
+
+def test_reconfigure_refuses_a_world_shaping_change_and_keeps_the_config() -> None:
+    cfg = TwinConfig(mode='twin', **FAST)
+    with TwinCore(cfg) as core:
+        with pytest.raises(SimConfigError,
+                           match='surface, physics_rate cannot change while the twin runs'):
+            core.reconfigure(replace(cfg, physics_rate=1000.0, surface='paper',
+                                     divergence_window=5.0))
+        assert core.config is cfg and core.divergence.window == cfg.divergence_window
+
+
+def test_each_divergence_report_comes_out_of_one_advance_only() -> None:
+    with TwinCore(TwinConfig(mode='twin', **FAST)) as core:
+        assert core.advance(0.02).divergence is None
+        report = core.measure([0.0] * 5)
+        assert core.advance(0.02).divergence is report
+        assert core.advance(0.02).divergence is None        # published once
+        core.reset()
+        assert core.advance(0.02).divergence is None
+
+
+def test_hardware_state_is_compared_in_twin_and_followed_in_shadow() -> None:
+    with TwinCore(TwinConfig(mode='twin', **FAST)) as twin:
+        twin.hardware_state([0.1] * 5, [9.0] * 5)          # velocities: not compared
+        assert twin.divergence.report().samples == 1
+    with TwinCore(TwinConfig(mode='shadow', **FAST)) as shadow:
+        shadow.hardware_state([0.0, 0.3, 0.0, 0.0, 0.0])
+        for _ in range(25):
+            shadow.advance(0.02)
+        assert shadow.world.joint_positions()[1] == pytest.approx(0.3, abs=0.01)
+    with TwinCore(TwinConfig(**FAST)) as sim, pytest.raises(ModeError, match='not sim'):
+        sim.hardware_state([0.0] * 5)

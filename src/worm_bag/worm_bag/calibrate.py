@@ -119,7 +119,7 @@ def divergence(data: CalibrationData, rep: Replay) -> Divergence:
 
 def _residuals(data: CalibrationData, rep: Replay, odom_weight: float) -> np.ndarray:
     mask = data.in_window
-    r = np.nan_to_num(rep.joints_at(data.state_t[mask]) - data.states[mask]).ravel()
+    r: np.ndarray = np.nan_to_num(rep.joints_at(data.state_t[mask]) - data.states[mask]).ravel()
     if odom_weight > 0 and data.odom_t is not None and data.odom_forward is not None:
         inside = (data.odom_t >= data.start) & (data.odom_t <= data.end)
         e = np.interp(data.odom_t[inside], rep.t, rep.forward) - data.odom_forward[inside]
@@ -150,7 +150,8 @@ class _Objective:
 
     def scaled(self, p: TwinParams) -> np.ndarray:
         x = np.array([getattr(p, n) for n in SERVO])
-        return np.clip((x - self.lo) / (self.hi - self.lo), 0.0, 1.0)
+        scaled: np.ndarray = np.clip((x - self.lo) / (self.hi - self.lo), 0.0, 1.0)
+        return scaled
 
     def count(self) -> None:
         """Count a replay made outside the objective."""

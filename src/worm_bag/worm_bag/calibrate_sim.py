@@ -94,7 +94,7 @@ def replay(data: CalibrationData, params: TwinParams,
     q = np.empty((n_steps, len(data.names)))
     x = np.empty(n_steps)
     with TwinCore(settings.config(params)) as core:
-        core.reset(_initial_pose(data))
+        core.reset(_initial_pose(data).tolist())
         if data.command_t[k] <= data.start:  # the setpoint the window starts with
             core.command(positions=data.commands[k], stamp=data.command_t[k] - offset)
             k += 1

@@ -170,7 +170,8 @@ class Displacement:
     @property
     def error(self) -> np.ndarray:
         """Actual − desired per cycle [m] (Table 6.2's e)."""
-        return self.per_cycle - self.desired
+        error: np.ndarray = self.per_cycle - self.desired
+        return error
 
     @property
     def total(self) -> float:

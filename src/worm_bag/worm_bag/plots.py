@@ -12,6 +12,7 @@ Figures of a comparison (matplotlib, Agg): the thesis' Figures 6.9–6.14 and Ta
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, TYPE_CHECKING
 
 import matplotlib
 
@@ -24,16 +25,21 @@ from worm_bag.compare import ControllerMetrics, Displacement, JointComparison
 from worm_bag.report import Report
 
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+
 __all__ = ['write_plots']
 
 
-def _joint_axes(n: int, title: str) -> tuple[plt.Figure, list[plt.Axes]]:
+def _joint_axes(n: int, title: str) -> tuple[Figure, list[Axes]]:
     fig, axes = plt.subplots(n, 1, sharex=True, figsize=(8, 1.6 * n + 1.0), squeeze=False)
     fig.suptitle(title)
     return fig, list(axes[:, 0])
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -41,7 +47,7 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 
 
 def _joint_figure(path: Path, title: str, names: tuple[str, ...] | list[str], t: np.ndarray,
-                  curves: list[tuple[np.ndarray, dict[str, object]]],
+                  curves: list[tuple[np.ndarray, dict[str, Any]]],
                   zero_line: bool = False) -> Path:
     """One row per joint: each curve (radians, one column per joint; plot style) in degrees."""
     fig, axes = _joint_axes(len(names), title)

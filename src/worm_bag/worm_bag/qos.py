@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from rosbags.interfaces import (
     Qos,
@@ -19,7 +20,7 @@ __all__ = ['QosProfile', 'DEFAULT_QOS', 'SENSOR_DATA_QOS', 'INFINITE']
 #: rmw's "infinite" duration as Jazzy's metadata writes it (sec, nsec).
 INFINITE = (9223372036, 854775807)
 
-_NAMES = {
+_NAMES: dict[str, dict[str, Any]] = {
     'history': {'keep_last': QosHistory.KEEP_LAST, 'keep_all': QosHistory.KEEP_ALL,
                 'system_default': QosHistory.SYSTEM_DEFAULT},
     'reliability': {'reliable': QosReliability.RELIABLE,

@@ -22,7 +22,7 @@ from io import BytesIO
 import os
 from pathlib import Path
 import sqlite3
-from typing import Any, cast
+from typing import Any, cast, Final
 
 from rosbags.interfaces import Connection, ConnectionExtRosbag2
 from rosbags.rosbag2 import CompressionMode, StoragePlugin, Writer, WriterError
@@ -52,7 +52,7 @@ def _dump(data: dict[str, Any]) -> str:
     return yaml.dump(data, Dumper=_DUMPER, sort_keys=False)
 
 #: rosbag2 metadata version written by ROS 2 Jazzy (rosbag2_storage/bag_metadata.hpp).
-METADATA_VERSION = 9
+METADATA_VERSION: Final = 9
 #: Storage identifiers accepted by ``ros2 bag record --storage``.
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 
@@ -230,7 +230,7 @@ class DurableSqlite3Writer(Sqlite3Writer):
 class DurableWriter(Writer):
     """rosbags Writer (rosbag2 version 9) with ``flush`` and Jazzy metadata."""
 
-    STORAGE_PLUGINS = {StoragePlugin.SQLITE3: DurableSqlite3Writer,  # type: ignore[dict-item]
+    STORAGE_PLUGINS = {StoragePlugin.SQLITE3: DurableSqlite3Writer,
                        StoragePlugin.MCAP: DurableMcapWriter}
 
     def __init__(self, path: Path, storage: str, *, fsync: bool = False) -> None:

@@ -30,7 +30,7 @@ class GaitRequest:
     cycles: int
 
 
-class DemoMonitor(ros.Node):
+class DemoMonitor(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (either backend)
     """Watches /<ns>/joint_states, twin/joint_states, gait/status; sends the gait command."""
 
     def __init__(self, namespace: str, say: Callable[[str], None]) -> None:

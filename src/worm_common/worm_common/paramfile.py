@@ -72,14 +72,15 @@ class _Loader(yaml.SafeLoader):
 
     def compose_node(self, parent: Any, index: Any) -> Any:
         if self.check_event(yaml.AliasEvent):
-            line = self.peek_event().start_mark.line + 1
+            # types-PyYAML leaves the loader's peek_event and resolve untyped.
+            line = self.peek_event().start_mark.line + 1  # type: ignore[no-untyped-call]
             raise ParameterError(f'Will not support aliasing at line {line}')
         return super().compose_node(parent, index)
 
     def resolve(self, kind: Any, value: Any, implicit: Any) -> Any:
         if kind is yaml.ScalarNode and implicit[0]:
             return _PLAIN
-        return super().resolve(kind, value, implicit)
+        return super().resolve(kind, value, implicit)  # type: ignore[no-untyped-call]
 
 
 def _to_int(text: str) -> int | None:
@@ -142,7 +143,7 @@ def _typed_value(node: yaml.Node) -> ParameterValue:
 
 def _compose(text: str) -> yaml.Node | None:
     try:
-        return yaml.compose(text, Loader=_Loader)  # type: ignore[no-any-return]
+        return yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as err:
         raise ParameterError(f'malformed YAML: {err}') from err
 

@@ -279,7 +279,12 @@ def _ros_arg(args: RosArgs, argv: Sequence[str], i: int) -> tuple[RosArgs, int] 
                 f"Couldn't parse {what}: '{arg} {argv[i + 1]}'. Error: {err}") from None
     flag = _log_flag(arg)
     if flag is not None:
-        return replace(args, **{flag[0]: flag[1]}), i + 1
+        field, enabled = flag
+        if field == 'stdout_logs':
+            return replace(args, stdout_logs=enabled), i + 1
+        if field == 'rosout_logs':
+            return replace(args, rosout_logs=enabled), i + 1
+        return replace(args, external_lib_logs=enabled), i + 1
     return None
 
 

@@ -212,10 +212,10 @@ class LaunchRunner:
                 if child.restart_at is not None and now >= child.restart_at:
                     self._start(child)
             try:
-                child, code = self._exits.get(timeout=self._next_wait())
+                exited, code = self._exits.get(timeout=self._next_wait())
             except queue.Empty:
                 continue
-            if child is not None and self._handle_exit(child, code, stopping=False):
+            if exited is not None and self._handle_exit(exited, code, stopping=False):
                 return
 
     def run(self) -> int:

@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml  # type: ignore[import-untyped]  # no types-PyYAML in requirements-dev.txt
+import yaml  # type: ignore[import-untyped, unused-ignore]  # typed with types-PyYAML only
 
 from worm_description.errors import ParameterError
 from worm_description.robot import Surface

@@ -10,11 +10,11 @@ from worm_common.dds.endpoint_info import TopicEndpointInfo
 from worm_common.dds.entities import period_from_seconds, Publisher, Subscription, Timer
 from worm_common.dds.graph import NodeEntry
 from worm_common.dds.logging import get_logger, RcutilsLogger
-from worm_common.dds.parameter import SetParametersResult
 from worm_common.dds.parameter_service import ParameterService
 from worm_common.dds.params import ParameterStore
-from worm_common.dds.qos import as_profile, QoSProfile, ReliabilityPolicy
-from worm_common.dds.time import Clock, ROSClock, Time
+from worm_common.dds.qos import as_profile, QoSProfile
+from worm_common.dds.time import Clock, ROSClock
+from worm_common.dds.time_source import TimeSource
 from worm_common.dds.typesupport import message_class
 from worm_common.names import (
     dds_topic_name,
@@ -83,7 +83,7 @@ class Node(ParameterStore):
             for key, value in overrides.items():
                 if not self.has_parameter(key):
                     self.declare_parameter(key, value)
-        self._time_source_init()
+        self._time_source = TimeSource(self)
         self._services: list[Any] = []
         if start_parameter_services:
             self._services = ParameterService(self).services
@@ -283,37 +283,6 @@ class Node(ParameterStore):
     def get_node_names(self) -> list[str]:
         """Names of every node announced in the domain."""
         return [name for name, _ns in self.get_node_names_and_namespaces()]
-
-    # Time ----------------------------------------------------------------------------------
-    def _time_source_init(self) -> None:
-        self._clock_sub: Subscription | None = None
-        if not self.has_parameter('use_sim_time'):
-            self.declare_parameter('use_sim_time', False)
-        self._set_sim_time(bool(self.get_parameter('use_sim_time').value))
-        self.add_on_set_parameters_callback(self._on_use_sim_time)
-
-    def _on_use_sim_time(self, params: list[Any]) -> Any:
-        for p in params:
-            if p.name == 'use_sim_time':
-                if not isinstance(p.value, bool):
-                    return SetParametersResult(successful=False,
-                                               reason='use_sim_time parameter must be a boolean')
-                self._set_sim_time(p.value)
-        return SetParametersResult(successful=True)
-
-    def _set_sim_time(self, enabled: bool) -> None:
-        clock_type = message_class('rosgraph_msgs/msg/Clock')
-        if enabled and self._clock_sub is None:
-            self._clock_sub = self.create_subscription(
-                clock_type, '/clock', self._on_clock,
-                QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
-        elif not enabled and self._clock_sub is not None:
-            self.destroy_subscription(self._clock_sub)
-            self._clock_sub = None
-        self._clock._set_ros_time_is_active(enabled)
-
-    def _on_clock(self, msg: Any) -> None:
-        self._clock.set_ros_time_override(Time.from_msg(msg.clock))
 
     def _publish_parameter_event(self, new: list[Any], changed: list[Any]) -> None:
         event_cls = message_class('rcl_interfaces/msg/ParameterEvent')

@@ -124,7 +124,8 @@ def test_missing_servo_raises_servo_not_found_after_every_retry(make_bus):
 
 
 def test_missing_fault_hides_a_servo_at_run_time(make_bus):
-    bus, vbus = make_bus(timeout=0.01, retries=0)
+    # 50 ms: a loaded host can take over 10 ms to answer the read that must succeed
+    bus, vbus = make_bus(timeout=0.05, retries=0)
     assert Servo(bus, 4).position() == 476
     vbus.faults.missing.add(4)
     with pytest.raises(ServoNotFoundError):

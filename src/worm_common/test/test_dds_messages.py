@@ -163,7 +163,7 @@ def test_codec_reads_empty_sequences_before_aligned_fields() -> None:
 
 
 def test_codec_hands_big_endian_data_to_cyclonedds() -> None:
-    from cyclonedds.idl._support import Endianness
+    from cyclonedds.idl import Endianness  # the serializer's own argument type
     cls = message_class('nav_msgs/msg/Odometry')
     msg, _ = _sample(typestore(), 'nav_msgs/msg/Odometry', 4)
     wire = msg.serialize(endianness=Endianness.Big)

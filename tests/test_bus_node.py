@@ -14,7 +14,7 @@ import yaml
 
 from tests.support import collect, executable, json_records, Proc, ProcessGroup
 from worm_description.robot import default_robot
-from worm_driver.bus_msgs import PARAMETERS
+from worm_driver.bus_params import PARAMETERS
 from worm_driver.mapping import JointMapping
 
 
@@ -220,9 +220,11 @@ def test_bad_joint_commands_are_refused_and_the_node_keeps_driving(
     assert bus.popen.poll() is None
     # Repeats are logged one per 2 s (docs/driver.md), the first of each reason at once.
     bus.wait_for(r'refused so far')
-    deadline = time.monotonic() + 10.0
-    while sum('refused so far' in x for x in bus.lines) < 3 and time.monotonic() < deadline:
-        time.sleep(0.05)
+    repeated = 0
+    for _, text in bus.follow(timeout=10.0):     # woken by each new line of the bus node
+        repeated += 'refused so far' in text
+        if repeated >= 3:
+            break
     refusals = [(float(m.group(1)), 'refused so far' in x) for x in bus.lines
                 if (m := re.search(r'\[(\d+\.\d+)\].*refused a joint_commands message', x))]
     repeats = [t for t, repeat in refusals if repeat]

@@ -17,7 +17,6 @@ import math
 from typing import Any
 
 from worm_common.stamps import stamp_header
-from worm_driver.bus_params import PARAMETERS  # noqa: F401  (tests/test_bus_node.py reads it here)
 from worm_driver.driver_types import JointStateSample
 from worm_driver.health import Health, HealthLimits, Level, servo_health, ServoStatus
 from worm_driver.mapping import JointMapping

@@ -30,7 +30,6 @@ import sys
 import time
 from typing import Any, Callable
 
-from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
@@ -114,21 +113,31 @@ def raw_ping(schedule: list[float]) -> list[tuple[float, float]]:
 
 
 # Cyclone DDS with pre-serialised bytes: the transport without Python (de)serialisation ------
+def _taken(reader: Any) -> list[Any]:
+    """Up to 64 samples of ``reader`` (a worm_common.dds.private.RawReader); [] on none."""
+    samples = reader.take(_ANY, 64)
+    return samples if isinstance(samples, list) else []
+
+
 def bytes_pong() -> None:
+    from worm_common.dds.private import RawReader, RawWriter
     _dp, writer, reader, waitset = _raw_endpoints('rt/pong', 'rt/ping')
+    raw_writer, raw_reader = RawWriter(writer), RawReader(reader)
     print('ready', flush=True)
     while True:
         waitset.wait(10**9)
-        for data, info in ddspy_take(reader._ref, _ANY, 64):
+        for data, info in _taken(raw_reader):
             if info.valid_data:
                 reply = bytearray(data)
                 _STAMP.pack_into(reply, 4, *divmod(time.monotonic_ns(), 10**9))
-                ddspy_write(writer._ref, bytes(reply))
+                raw_writer.write(bytes(reply))
 
 
 def bytes_ping(schedule: list[float]) -> list[tuple[float, float]]:
     from worm_common.dds.cdr import codec
+    from worm_common.dds.private import RawReader, RawWriter
     _dp, writer, reader, waitset = _raw_endpoints('rt/ping', 'rt/pong')
+    raw_writer, raw_reader = RawWriter(writer), RawReader(reader)
     _wait_matched(lambda: len(writer.get_matched_subscriptions()) and
                   len(reader.get_matched_publications()))
     serialize = codec(type(_msg(0))).serialize
@@ -136,10 +145,10 @@ def bytes_ping(schedule: list[float]) -> list[tuple[float, float]]:
     def once(seq: int) -> tuple[int, int]:
         request = serialize(_msg(seq))  # before the clock starts: no serialisation measured
         sent = time.monotonic_ns()
-        ddspy_write(writer._ref, request)
+        raw_writer.write(request)
         while True:
             waitset.wait(10**9)
-            for data, info in ddspy_take(reader._ref, _ANY, 64):
+            for data, info in _taken(raw_reader):
                 if info.valid_data and data[12:] == request[12:]:
                     sec, nsec = _STAMP.unpack_from(data, 4)
                     return sent, int(sec) * 10**9 + int(nsec)

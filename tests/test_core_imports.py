@@ -18,7 +18,9 @@ import pytest
 
 SRC = Path(__file__).resolve().parent.parent / 'src'
 #: Modules allowed to need ROS or DDS: node files, the runtime, and CLI verbs that start it.
-RUNTIME = ('worm_common.dds', 'worm_common.ros', 'worm_common.messages', 'worm_common.node_main')
+#: (worm_bringup.demo_monitor: the node `worm demo` runs in its own process, no executable.)
+RUNTIME = ('worm_common.dds', 'worm_common.ros', 'worm_common.messages', 'worm_common.node_main',
+           'worm_bringup.demo_monitor')
 
 BLOCKER = '''
 import importlib.abc, sys

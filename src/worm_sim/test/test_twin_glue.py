@@ -5,14 +5,22 @@ from types import SimpleNamespace
 
 import pytest
 
-from worm_sim.config import ControlKind, RUNTIME_FIELDS
+from worm_sim.config import ControlKind, RUNTIME_FIELDS, TwinMode
 from worm_sim.divergence import DivergenceMonitor
 from worm_sim.errors import CommandError, SimConfigError
 from worm_sim.sensor import RadiationType, RangeReading
 from worm_sim.twin import JointStateOut, Odometry, TwinOutput
 from worm_sim.twin_loop import Pace
 from worm_sim.twin_msgs import command_vectors, measured_vectors, outputs
-from worm_sim.twin_params import build, NodeSettings, PARAMETERS, RUNTIME, startup_line, update
+from worm_sim.twin_params import (
+    build,
+    NodeSettings,
+    output_topics,
+    PARAMETERS,
+    RUNTIME,
+    startup_line,
+    update,
+)
 
 
 NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
@@ -54,6 +62,17 @@ def test_the_startup_line_says_what_runs() -> None:
     line = startup_line(config, settings, 0.35)
     assert line.startswith('twin up: mode sim, control servo, surface 0.35 (ground mu 0.35), 0 ')
     assert line.endswith('publish 50 Hz, as fast as possible, publishing /clock')
+
+
+def test_outputs_move_under_twin_where_the_hardware_publishes_its_own() -> None:
+    default = NodeSettings()
+    assert output_topics(TwinMode.SIM, default) == {
+        'joints': 'joint_states', 'odom': 'odom', 'range': 'range', 'tf': '/tf'}
+    assert output_topics(TwinMode.SHADOW, default) == {
+        'joints': 'twin/joint_states', 'odom': 'odom', 'range': 'range', 'tf': '/tf'}
+    assert output_topics(TwinMode.TWIN, replace(default, publish_tf=False, real_time=False)) == {
+        'joints': 'twin/joint_states', 'odom': 'twin/odom', 'range': 'range',
+        'clock': '/clock', 'divergence': 'twin/divergence'}
 
 
 def _msg(names: list[str], **fields: list[float]) -> SimpleNamespace:

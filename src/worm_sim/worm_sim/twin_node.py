@@ -24,7 +24,7 @@ from worm_sim.twin import TwinCore
 from worm_sim.twin_health import TwinStatus
 from worm_sim.twin_loop import TickLoop
 from worm_sim.twin_msgs import command_vectors, measured_vectors, outputs
-from worm_sim.twin_params import build, PARAMETERS, startup_line, topic_names, update
+from worm_sim.twin_params import build, output_topics, PARAMETERS, startup_line, update
 
 
 __all__ = ['TwinNode', 'main']
@@ -53,17 +53,13 @@ class TwinNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (eith
         self.get_logger().info(startup_line(config, s, self._core.world.ground_mu))
 
     def _make_io(self) -> None:
-        mode, s, topics = self._core.mode, self._settings, topic_names(self._core.mode)
-        pub = self.create_publisher
-        self._pubs = {'joints': pub(messages.JointState, topics['joints'], 10),
-                      'odom': pub(messages.Odometry, topics['odom'], 10),
-                      'range': pub(messages.Range, 'range', ros.qos_profile_sensor_data)}
-        if s.publish_tf:
-            self._pubs['tf'] = pub(messages.TFMessage, '/tf', ros.QoSProfile(depth=100))
-        if not s.real_time:
-            self._pubs['clock'] = pub(messages.Clock, '/clock', 10)
-        if mode is TwinMode.TWIN:
-            self._pubs['divergence'] = pub(messages.TwinDivergence, 'twin/divergence', 10)
+        mode = self._core.mode
+        kinds = {'joints': messages.JointState, 'odom': messages.Odometry, 'range': messages.Range,
+                 'tf': messages.TFMessage, 'clock': messages.Clock,
+                 'divergence': messages.TwinDivergence}
+        qos = {'range': ros.qos_profile_sensor_data, 'tf': ros.QoSProfile(depth=100)}
+        self._pubs = {name: self.create_publisher(kinds[name], topic, qos.get(name, 10))
+                      for name, topic in output_topics(mode, self._settings).items()}
         if mode in (TwinMode.SIM, TwinMode.TWIN):
             self.create_subscription(messages.JointState, 'joint_commands', self._on_commands, 10)
         if mode in (TwinMode.SHADOW, TwinMode.TWIN):

@@ -25,8 +25,8 @@ from worm_sim.errors import SimConfigError
 from worm_sim.sensor import RangeSensorConfig
 
 
-__all__ = ['NodeSettings', 'PARAMETERS', 'RUNTIME', 'build', 'rebuild', 'startup_line',
-           'topic_names', 'update']
+__all__ = ['NodeSettings', 'PARAMETERS', 'RUNTIME', 'build', 'output_topics', 'rebuild',
+           'startup_line', 'update']
 
 
 @dataclass(frozen=True)
@@ -208,10 +208,19 @@ def startup_line(config: TwinConfig, settings: NodeSettings, ground_mu: float) -
             f'{settings.publish_rate:g} Hz, {pace}')
 
 
-def topic_names(mode: TwinMode) -> dict[str, str]:
-    """Relative topic of each output for ``mode``: joints, odom (and whether joints go out)."""
-    if mode is TwinMode.SIM:
-        return {'joints': 'joint_states', 'odom': 'odom'}
-    if mode is TwinMode.SHADOW:
-        return {'joints': 'twin/joint_states', 'odom': 'odom'}
-    return {'joints': 'twin/joint_states', 'odom': 'twin/odom'}
+def output_topics(mode: TwinMode, settings: NodeSettings) -> dict[str, str]:
+    """
+    The node's outputs in ``mode`` and their relative topics, in :func:`twin_msgs.outputs`' names.
+
+    Joint states and odometry move under ``twin/`` where the hardware publishes its own; /tf if
+    ``publish_tf``, /clock as fast as possible, the divergence in mode twin.
+    """
+    topics = {'joints': 'joint_states' if mode is TwinMode.SIM else 'twin/joint_states',
+              'odom': 'twin/odom' if mode is TwinMode.TWIN else 'odom', 'range': 'range'}
+    if settings.publish_tf:
+        topics['tf'] = '/tf'
+    if not settings.real_time:
+        topics['clock'] = '/clock'
+    if mode is TwinMode.TWIN:
+        topics['divergence'] = 'twin/divergence'
+    return topics

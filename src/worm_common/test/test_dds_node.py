@@ -251,3 +251,42 @@ def test_wakes_from_another_thread_never_leave_the_guard_raised(node_factory) ->
     executor.spin_once(timeout_sec=0.01)
     executor.spin_once(timeout_sec=0.01)
     assert executor._guard.read() is False
+
+
+@pytest.mark.parametrize('stop', ['executor', 'context'])
+def test_a_shutdown_before_the_first_wait_ends_spin(node_factory, stop: str) -> None:
+    import threading
+
+    from worm_common.dds.context import get_default_context
+    from worm_common.dds.executor import SingleThreadedExecutor
+    node = node_factory('early')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    context = get_default_context()
+    new_waker = context.new_waker
+
+    def late_waker(*args: object) -> object:
+        # The interleaving of the race: the shutdown runs while the spinning thread is still
+        # making its guard (a DDS call that lets other threads run), so nothing raises it.
+        if stop == 'executor':
+            executor.shutdown()
+        else:
+            context.wake_all()
+            context.shutdown()
+        return new_waker(*args)
+
+    context.new_waker = late_waker  # type: ignore[method-assign]
+    errors: list[BaseException] = []
+
+    def spin() -> None:
+        try:
+            executor.spin()
+        except BaseException as err:  # ExternalShutdownException when the context stopped
+            errors.append(err)
+    thread = threading.Thread(target=spin, daemon=True)
+    thread.start()
+    thread.join(timeout=10.0)
+    context.new_waker = new_waker  # type: ignore[method-assign]
+    assert not thread.is_alive(), 'spin() slept through a shutdown that came before its wait'
+    assert [type(e).__name__ for e in errors] == (
+        [] if stop == 'executor' else ['ExternalShutdownException'])

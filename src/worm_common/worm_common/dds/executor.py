@@ -115,7 +115,11 @@ class SingleThreadedExecutor:
         try:
             waitset = self._prepare()
             timeout_ns = self._timeout_ns(timeout_sec)
-            if timeout_ns > 0:
+            # Looked at after _prepare() made the guard: a shutdown of the executor or the
+            # context that came before it found no guard to raise, and would leave this wait
+            # asleep (the recorder's spin thread once slept through its close() this way).
+            stopping = self._is_shutdown or not self._context.ok()
+            if timeout_ns > 0 and not stopping:
                 triggered = waitset.wait(timeout_ns)
         finally:
             self._waiting = False

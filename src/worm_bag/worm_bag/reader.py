@@ -18,6 +18,7 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
 from worm_bag.errors import BagReadError, MessageTypeError, MissingTopicError
+from worm_common.stamps import stamp_seconds
 from worm_common.typestore import typestore
 
 
@@ -121,7 +122,7 @@ def read_bag(path: str | Path, topics: set[str]) -> BagData:
 
 
 def _times(msgs: list[tuple[int, Any]]) -> tuple[np.ndarray, str]:
-    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, m in msgs])
+    stamps = np.array([stamp_seconds(m.header.stamp) for _, m in msgs])
     if stamps.size and np.all(stamps > 0):
         return stamps, 'header'
     return np.array([s * 1e-9 for s, _ in msgs]), 'receive'

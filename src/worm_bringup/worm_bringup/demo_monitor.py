@@ -9,11 +9,13 @@ requested cycles.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 import math
 import time
 from typing import Any, Callable
 
 from worm_common import messages, ros
+from worm_common.stamps import stamp_seconds
 
 
 __all__ = ['DemoMonitor', 'GaitRequest']
@@ -30,7 +32,7 @@ class GaitRequest:
     cycles: int
 
 
-class DemoMonitor(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (either backend)
+class DemoMonitor(ros.Node):
     """Watches /<ns>/joint_states, twin/joint_states, gait/status; sends the gait command."""
 
     def __init__(self, namespace: str, say: Callable[[str], None]) -> None:
@@ -41,8 +43,7 @@ class DemoMonitor(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (e
         self.divergence: Any = None
         self.ran = False
         for topic in self.counts:
-            self.create_subscription(messages.JointState, topic,
-                                     lambda _m, t=topic: self._count(t), 10)
+            self.create_subscription(messages.JointState, topic, partial(self._count, topic), 10)
         self.create_subscription(messages.GaitStatus, 'gait/status', self._on_status, 10)
         self.create_subscription(messages.TwinDivergence, 'twin/divergence', self._on_div, 10)
         self.odom_stamp = 0.0
@@ -52,11 +53,11 @@ class DemoMonitor(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (e
         self._last_key: tuple[Any, ...] = ()
         self._statuses = 0
 
-    def _count(self, topic: str) -> None:
+    def _count(self, topic: str, _msg: Any) -> None:
         self.counts[topic] += 1
 
     def _on_odom(self, msg: Any) -> None:
-        self.odom_stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        self.odom_stamp = stamp_seconds(msg.header.stamp)
 
     def odometry_after(self, stamp: float) -> bool:
         """The twin's odometry has reached ``stamp`` [s] (so the bag holds the last cycle)."""
@@ -65,7 +66,7 @@ class DemoMonitor(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (e
     def status_stamp(self) -> float:
         """Header stamp of the last gait status [s]."""
         s = self.status
-        return 0.0 if s is None else s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
+        return 0.0 if s is None else stamp_seconds(s.header.stamp)
 
     def _on_div(self, msg: Any) -> None:
         self.divergence = msg

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import importlib
 import os
 import time
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
 from worm_common.errors import RuntimeBackendError
 
@@ -79,7 +79,40 @@ BACKEND = select_backend()
 #: The graph waiter of the backend (see the module's docstring).
 GraphWaiter: Any
 
-if BACKEND == 'rclpy':
+# mypy reads the DDS backend's branch: it has rclpy's API, typed (rclpy ships no stubs).
+if TYPE_CHECKING or BACKEND != 'rclpy':
+    from worm_common.dds import (
+        init,
+        ok,
+        shutdown,
+        spin,
+        spin_once,
+        spin_until_future_complete,
+        try_shutdown,
+    )
+    from worm_common.dds import waiting as _waiting
+    from worm_common.dds.executor import ExternalShutdownException, SingleThreadedExecutor
+    from worm_common.dds.node import Node
+    from worm_common.dds.parameter import (
+        FloatingPointRange,
+        IntegerRange,
+        Parameter,
+        ParameterDescriptor,
+        ParameterType,
+        SetParametersResult,
+    )
+    from worm_common.dds.qos import (
+        DurabilityPolicy,
+        HistoryPolicy,
+        qos_profile_sensor_data,
+        qos_profile_system_default,
+        QoSProfile,
+        ReliabilityPolicy,
+    )
+    from worm_common.dds.time import Clock, ClockType, Duration, Time
+
+    GraphWaiter = _waiting.GraphWaiter
+else:
     from rcl_interfaces.msg import (
         FloatingPointRange,
         IntegerRange,
@@ -118,35 +151,3 @@ if BACKEND == 'rclpy':
                    signal_handler_options=signal_handler_options)
 
     GraphWaiter = _SleepingGraphWaiter
-else:
-    from worm_common.dds import (
-        init,
-        ok,
-        shutdown,
-        spin,
-        spin_once,
-        spin_until_future_complete,
-        try_shutdown,
-    )
-    from worm_common.dds import waiting as _waiting
-    from worm_common.dds.executor import ExternalShutdownException, SingleThreadedExecutor
-    from worm_common.dds.node import Node
-    from worm_common.dds.parameter import (
-        FloatingPointRange,
-        IntegerRange,
-        Parameter,
-        ParameterDescriptor,
-        ParameterType,
-        SetParametersResult,
-    )
-    from worm_common.dds.qos import (
-        DurabilityPolicy,
-        HistoryPolicy,
-        qos_profile_sensor_data,
-        qos_profile_system_default,
-        QoSProfile,
-        ReliabilityPolicy,
-    )
-    from worm_common.dds.time import Clock, ClockType, Duration, Time
-
-    GraphWaiter = _waiting.GraphWaiter

@@ -37,7 +37,7 @@ __all__ = ['ControllerNode', 'main']
 Setter = Callable[..., None]
 
 
-class ControllerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any without rclpy's stubs
+class ControllerNode(ros.Node):
     """Runs one control law over the robot's joints; see the module docstring."""
 
     def __init__(self) -> None:

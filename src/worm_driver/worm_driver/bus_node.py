@@ -41,7 +41,7 @@ REFUSAL_LOG_PERIOD = 2.0
 _REASONS_LOGGED = 32
 
 
-class BusNode(ros.Node):  # type: ignore[misc]  # rclpy's Node or ours: Any to mypy
+class BusNode(ros.Node):
     """Drives the LX-16A bus through its worker thread; see the module docstring."""
 
     def __init__(self) -> None:

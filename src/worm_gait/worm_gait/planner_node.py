@@ -29,7 +29,7 @@ from worm_gait.planner_types import GaitRequest, PlannerStatus, Setpoint
 __all__ = ['PlannerNode', 'PlannerNodeConfig', 'main', 'make_planner', 'planner_health']
 
 
-class PlannerNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any (no rclpy stubs)
+class PlannerNode(ros.Node):
     """Plays gaits from ``gait/command`` as ``joint_setpoints``; reports on ``gait/status``."""
 
     def __init__(self) -> None:

@@ -30,7 +30,7 @@ from worm_sim.twin_params import build, output_topics, PARAMETERS, startup_line,
 __all__ = ['TwinNode', 'main']
 
 
-class TwinNode(ros.Node):  # type: ignore[misc]  # ros.Node is Any to mypy (either backend)
+class TwinNode(ros.Node):
     """The digital twin: physics stepped by a timer, messages in and out per mode."""
 
     def __init__(self) -> None:

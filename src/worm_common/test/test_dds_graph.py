@@ -2,12 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from typing import Any
+from collections.abc import Callable
 
-import pytest
-
-from worm_common.dds import init, try_shutdown
 from worm_common.dds.endpoint_info import parse_type_hash, TopicEndpointTypeEnum, TypeHash
 from worm_common.dds.node import Node
 from worm_common.dds.qos import (
@@ -23,21 +19,6 @@ from worm_common.dds.typesupport import message_class, type_hash
 
 
 NodeFactory = Callable[..., Node]
-
-
-@pytest.fixture
-def node_factory() -> Iterator[NodeFactory]:
-    made: list[Node] = []
-    init(args=['prog'])
-
-    def make(name: str, **kw: Any) -> Node:
-        node = Node(name, **kw)
-        made.append(node)
-        return node
-    yield make
-    for node in made:
-        node.destroy_node()
-    try_shutdown()
 
 
 def _wait(node: Node, ready: Callable[[], bool]) -> None:

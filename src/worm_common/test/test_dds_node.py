@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import logging
-from typing import Iterator
 
 import pytest
 
-from worm_common.dds import init, spin_once, try_shutdown
-from worm_common.dds.node import Node
+from worm_common.dds import spin_once
 from worm_common.dds.parameter import (
     FloatingPointRange,
     InvalidParameterTypeException,
@@ -21,21 +19,6 @@ from worm_common.dds.parameter import (
 )
 from worm_common.dds.typesupport import message_class
 from worm_common.errors import NameValidationError
-
-
-@pytest.fixture
-def node_factory() -> Iterator:
-    made: list[Node] = []
-
-    def make(name: str = 'probe', args: list[str] | None = None, **kw) -> Node:
-        init(args=['prog', *(args or [])])
-        node = Node(name, **kw)
-        made.append(node)
-        return node
-    yield make
-    for node in made:
-        node.destroy_node()
-    try_shutdown()
 
 
 def test_declared_parameter_takes_dash_p_override(node_factory) -> None:

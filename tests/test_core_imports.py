@@ -115,3 +115,18 @@ def test_default_runtime_without_rclpy_is_the_dds_backend() -> None:
         [sys.executable, '-c', 'import worm_common.ros as r; print(r.BACKEND)'],
         capture_output=True, text=True, timeout=60)
     assert result.stdout.strip() == 'dds', result.stderr
+
+
+@pytest.mark.parametrize('package', LAYERED)
+def test_core_packages_install_without_the_runtime(package: str) -> None:
+    """pip: worm_common (and with it cyclonedds) is only the node extra of a core package."""
+    import ast
+    setup = ast.parse((SRC / package / 'setup.py').read_text(encoding='utf-8'))
+    call = next(n for n in ast.walk(setup) if isinstance(n, ast.Call)
+                and getattr(n.func, 'id', '') == 'setup')
+    keywords = {k.arg: ast.literal_eval(k.value) for k in call.keywords
+                if k.arg in ('install_requires', 'extras_require')}
+    requires = [r.split('>')[0].split('<')[0].strip() for r in keywords['install_requires']]
+    assert 'worm_description' in requires
+    assert 'worm_common' not in requires and 'cyclonedds' not in requires
+    assert keywords['extras_require']['node'] == ['worm_common']

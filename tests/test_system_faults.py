@@ -265,9 +265,11 @@ def test_empty_joint_commands_are_refused_and_do_not_feed_the_watchdog(
     probe.joints('joint_commands', [0.1] * 5)
     tripped = probe.wait('/diagnostics', diag('bus', lambda r: r['values']['state'] ==
                                               'watchdog'))
-    probe.wait('/diagnostics', diag('bus: servo 1 (joint_1)',
-                                    lambda r: r['values']['loaded'] == 'False'),
-               after=tripped['line'])
+    # Each servo's `loaded` comes from its own telemetry read: wait until all five said so.
+    for i in range(1, 6):
+        probe.wait('/diagnostics', diag(f'bus: servo {i} (joint_{i})',
+                                        lambda r: r['values']['loaded'] == 'False'),
+                   after=tripped['line'])
     # What `worm topic pub /worm/joint_commands sensor_msgs/msg/JointState` sends by default.
     start = probe.mark()
     procs.worm('empty', 'topic', 'pub', '-r', '10', '/worm/joint_commands',

@@ -98,6 +98,30 @@ def test_logger_throttle_and_once_filter_per_call_site(node_factory, caplog) -> 
     assert caplog.records[0].name == 'chatty'
 
 
+@pytest.mark.parametrize(('second', 'match'), [
+    (('warning', {}), 'Logger severity cannot be changed between calls'),
+    (('info', {'throttle_duration_sec': 1.0}), 'Requested logging filters cannot be changed'),
+])
+def test_a_call_site_keeps_its_severity_and_filters_as_in_rclpy(node_factory, second: tuple,
+                                                                 match: str) -> None:
+    logger = node_factory('fickle').get_logger()
+    with pytest.raises(ValueError, match=match):
+        for severity, kwargs in (('info', {}), second):
+            getattr(logger, severity)('text', **kwargs)     # one call site, two calls
+
+
+def test_calls_from_different_places_may_use_different_severities(node_factory) -> None:
+    logger = node_factory('steady').get_logger()
+    for ok in (True, False, True):
+        if ok:
+            logger.info('fine')
+        else:
+            logger.warning('not fine')
+    with pytest.raises(ValueError, match='filter parameters cannot be changed'):
+        for period in (1.0, 2.0):
+            logger.warning('throttled', throttle_duration_sec=period)
+
+
 def test_use_sim_time_follows_clock_messages(node_factory) -> None:
     sim = node_factory('sim_probe', ['--ros-args', '-p', 'use_sim_time:=true'])
     assert sim.get_clock().ros_time_is_active

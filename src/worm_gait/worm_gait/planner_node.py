@@ -72,8 +72,11 @@ class PlannerNode(ros.Node):
     def _apply(self, request: GaitRequest, source: str) -> None:
         self._advance()     # a new motion starts now, not at the last tick
         result = self._planner.command(request)
-        log = self.get_logger().info if result.accepted else self.get_logger().warning
-        log(command_line(source, request, result))
+        line = command_line(source, request, result)
+        if result.accepted:     # one severity per call site: rclpy raises on a change
+            self.get_logger().info(line)
+        else:
+            self.get_logger().warning(line)
         self._publish_status()
 
     def _on_range(self, msg: Any) -> None:

@@ -60,6 +60,26 @@ def configure(levels: dict[str | None, str] | None = None) -> None:
         logging.getLogger(name).setLevel(int(value))
 
 
+#: rclpy's logging filter parameters (Throttle, SkipFirst, Once).
+_FILTER_PARAMS = ('throttle_duration_sec', 'throttle_time_source_type', 'skip_first', 'once')
+
+
+def _passes(site: dict[str, Any], filters: tuple[str, ...], params: dict[str, Any]) -> bool:
+    """The filters' verdict for one more call from ``site`` (its state updated)."""
+    site['count'] += 1
+    if 'once' in filters and site['count'] > 1:
+        return False
+    if 'skip_first' in filters and site['count'] == 1:
+        return False
+    if 'throttle_duration_sec' in filters:
+        now = time.monotonic()
+        if site['last'] is not None and now - site['last'] < float(
+                params['throttle_duration_sec']):
+            return False
+        site['last'] = now
+    return True
+
+
 class RcutilsLogger:
     """A named logger with rclpy's methods and per-call-site filters."""
 
@@ -67,7 +87,7 @@ class RcutilsLogger:
         self.name = name
         self._logger = logging.getLogger(name or None)
         self._lock = threading.Lock()
-        self._sites: dict[tuple[str, int, int], dict[str, Any]] = {}
+        self._sites: dict[tuple[str, str, int, int], dict[str, Any]] = {}
 
     def get_child(self, name: str) -> RcutilsLogger:
         """Logger ``<this>.<name>``."""
@@ -88,29 +108,33 @@ class RcutilsLogger:
         return self._logger.isEnabledFor(int(severity))
 
     def _should_log(self, severity: int, kwargs: dict[str, Any]) -> bool:
-        once = kwargs.pop('once', False)
-        skip_first = kwargs.pop('skip_first', False)
-        throttle = kwargs.pop('throttle_duration_sec', None)
-        kwargs.pop('throttle_time_source_type', None)
+        """
+        Apply the call site's filters; a call site keeps its severity and filters, as in rclpy.
+
+        rclpy keys a context by the caller (function, file, line, bytecode offset) and raises
+        ValueError when a later call from the same place changes the severity, the filters or
+        their parameters: ``log = info if ok else warning; log(text)`` fails there, so it fails
+        here too.
+        """
+        params = {k: kwargs.pop(k) for k in _FILTER_PARAMS if k in kwargs}
         if kwargs:
             raise TypeError(f'unsupported logging filter(s): {", ".join(sorted(kwargs))}')
-        if not (once or skip_first or throttle):
-            return True
+        filters = tuple(f for f in ('throttle_duration_sec', 'skip_first', 'once')
+                        if params.get(f))
         frame = sys._getframe(3)
-        key = (frame.f_code.co_filename, frame.f_lineno, severity)
+        key = (frame.f_code.co_name, frame.f_code.co_filename, frame.f_lineno, frame.f_lasti)
         with self._lock:
-            site = self._sites.setdefault(key, {'count': 0, 'last': None})
-            site['count'] += 1
-            if once and site['count'] > 1:
-                return False
-            if skip_first and site['count'] == 1:
-                return False
-            if throttle:
-                now = time.monotonic()
-                if site['last'] is not None and now - site['last'] < float(throttle):
-                    return False
-                site['last'] = now
-        return True
+            site = self._sites.get(key)
+            if site is None:
+                site = self._sites[key] = {'severity': severity, 'filters': filters,
+                                           'params': params, 'count': 0, 'last': None}
+            elif severity != site['severity']:
+                raise ValueError('Logger severity cannot be changed between calls.')
+            elif filters != site['filters']:
+                raise ValueError('Requested logging filters cannot be changed between calls.')
+            elif params != site['params']:
+                raise ValueError('Logging filter parameters cannot be changed between calls.')
+            return _passes(site, filters, params)
 
     def log(self, message: Any, severity: int, **kwargs: Any) -> bool:
         """Log ``message`` at ``severity``; returns True if it was logged."""

@@ -2,10 +2,15 @@
 The ``main`` of every node, once: rclpy's Jazzy form, hardened for launch files.
 
 init, build the node, spin until SIGINT/SIGTERM (KeyboardInterrupt or ExternalShutdownException),
-then ``destroy_node()`` and ``try_shutdown()``. Two additions, each found running under real
-rclpy: a second Ctrl-C (terminal and launcher both send one) is ignored during shutdown so that
-``destroy_node`` (servos made safe, bags closed) completes, and an error raised after the context
-shut down (a publish racing SIGTERM) ends the node quietly.
+then ``destroy_node()`` and ``try_shutdown()``. Additions, each found running under real rclpy:
+- More signals (a terminal's Ctrl-C and the launcher's SIGINT arrive together) are ignored from
+  the start of the shutdown to the end of the process, so that ``destroy_node`` (servos made
+  safe, bags closed) completes and the interpreter's finalization, which puts back SIGINT's
+  default action, is not killed by one (exit -2 under ros2 launch). ``try_shutdown`` restores
+  the handlers from before ``init``, so they are ignored again after it.
+- A second KeyboardInterrupt that lands before the first was handled ends the node with 0 once
+  its shutdown ran.
+- An error raised after the context shut down (a publish racing SIGTERM) ends the node quietly.
 """
 
 from __future__ import annotations
@@ -16,13 +21,26 @@ from typing import Any, Callable
 from worm_common import ros
 
 
-__all__ = ['spin_node']
+__all__ = ['ignore_stop_signals', 'spin_node']
+
+
+def ignore_stop_signals() -> None:
+    """Ignore SIGINT and SIGTERM from now on (the process is stopping; main thread only)."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
               refused: tuple[type[BaseException], ...] = ()) -> int:
     """Run the node ``make_node()`` builds until shutdown; 1 if it raised one of ``refused``."""
     ros.init(args=args)
+    try:
+        return _run(make_node, refused)
+    except KeyboardInterrupt:   # a second SIGINT raced the first: _run's shutdown has run
+        return 0
+
+
+def _run(make_node: Callable[[], Any], refused: tuple[type[BaseException], ...]) -> int:
     node = None
     code = 0
     try:
@@ -36,8 +54,9 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
         if ros.ok():
             raise
     finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        ignore_stop_signals()
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()
+        ignore_stop_signals()
     return code

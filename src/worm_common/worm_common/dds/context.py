@@ -215,6 +215,7 @@ class _SignalBridge:
     def install(self) -> None:
         if self.installed or threading.current_thread() is not threading.main_thread():
             return
+        self.received = None
         reader, writer = socket.socketpair()
         reader.setblocking(True)
         writer.setblocking(False)
@@ -234,7 +235,8 @@ class _SignalBridge:
         if not self.installed or threading.current_thread() is not threading.main_thread():
             return
         for sig, previous in self._previous.items():
-            signal.signal(sig, previous)
+            if signal.getsignal(sig) == self._handle:   # not one set after ours (SIG_IGN)
+                signal.signal(sig, previous)
         signal.set_wakeup_fd(self._old_fd)
         self._sockets[1].close()
         self.installed = False
@@ -250,6 +252,8 @@ class _SignalBridge:
             _default.wake_all()
 
     def _handle(self, signum: int, frame: Any) -> None:
+        if self.received is not None:   # already stopping: one more changes nothing
+            return
         self.received = signum
         _default.try_shutdown()
         previous = self._previous.get(signum)

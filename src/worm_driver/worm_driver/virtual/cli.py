@@ -38,6 +38,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except WormError as err:
         print(f'virtual_bus: error: {err}', file=sys.stderr)
         return 2
+    finally:
+        # Stopping: the interpreter's finalization puts back SIGINT's default action, and a
+        # second SIGINT (terminal and launcher both send one) must not kill it on the way out.
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
 
 
 if __name__ == '__main__':

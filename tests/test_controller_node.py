@@ -127,8 +127,8 @@ def test_integral_grows_by_the_error_times_node_clock_differences(procs: Process
     start_pub(procs, 'states', 'joint_states', [0.0] * 5)
     states, _ = collect(echo, 'controller/state', 8)
     for before, after in zip(states, states[1:], strict=False):
-        dt = after['stamp'] - before['stamp']
-        assert 0.0 < dt < 0.2
+        dt = (after['stamp_ns'] - before['stamp_ns']) * 1e-9   # exact: float epoch seconds
+        assert 0.0 < dt < 0.2                                  # resolve only 0.24 us
         np.testing.assert_allclose(np.subtract(after['components']['i'],
                                                before['components']['i']),
                                    2.0 * SETPOINT * dt, atol=1e-6)

@@ -26,7 +26,9 @@ class ControlEcho(ros.Node):
                    'effort': list(msg.effort)})
 
     def on_state(self, msg) -> None:
-        self.emit({'topic': 'controller/state', 'stamp': _stamp(msg), 'law': msg.law,
+        self.emit({'topic': 'controller/state', 'stamp': _stamp(msg),
+                   'stamp_ns': msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec,
+                   'law': msg.law,
                    'mode': msg.mode, 'name': list(msg.name), 'desired': list(msg.desired),
                    'measured': list(msg.measured), 'error': list(msg.error),
                    'output': list(msg.output), 'stale': bool(msg.stale),

@@ -23,7 +23,7 @@ from worm_common.diagnostics import Diagnostics
 from worm_common.node_main import spin_node
 from worm_common.parameters import declare, on_change
 from worm_common.refusals import RefusalLog
-from worm_common.stamps import stamp_seconds
+from worm_common.stamps import stamp_ns
 from worm_control import supervision
 from worm_control.config import ControllerConfig
 from worm_control.controller_msgs import command_msg, state_msg
@@ -42,6 +42,7 @@ class ControllerNode(ros.Node):
 
     def __init__(self) -> None:
         super().__init__('controller')
+        self._origin_ns: int = self.get_clock().now().nanoseconds
         self._controller = declare(self, SPECS, build_controller, 'controller parameters')
         self._refusals = {topic: RefusalLog(prefix=f'refused a {topic} message: ')
                           for topic in ('joint_setpoints', 'joint_states')}
@@ -70,11 +71,20 @@ class ControllerNode(ros.Node):
     def _on_measurement(self, msg: Any) -> None:
         self._accept('joint_states', msg, self._controller.set_measurement)
 
+    def _seconds(self, ns: int) -> float:
+        """Node-clock nanoseconds as the core's seconds: since the node started (exact dt).
+
+        Float seconds since 1970 resolve only 0.24 us, which showed in the integral.
+        """
+        return (ns - self._origin_ns) * 1e-9
+
     def _accept(self, topic: str, msg: Any, setter: Setter) -> None:
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = self._seconds(self.get_clock().now().nanoseconds)
+        stamped = stamp_ns(msg.header.stamp)
+        stamp = self._seconds(stamped) if stamped else 0.0     # 0: not stamped
         try:
             setter(list(msg.name), list(msg.position), list(msg.velocity),
-                   stamp=supervision.trusted_stamp(stamp_seconds(msg.header.stamp), now))
+                   stamp=supervision.trusted_stamp(stamp, now))
         except InputError as err:
             line = self._refusals[topic].note(str(err), time.monotonic())
             if line is not None:
@@ -92,7 +102,7 @@ class ControllerNode(ros.Node):
 
     def _tick(self) -> None:
         ns = self.get_clock().now().nanoseconds
-        now = ns * 1e-9
+        now = self._seconds(ns)
         reset = self._controller.observe_clock(now)
         if reset is not None:
             self.get_logger().warning(reset)

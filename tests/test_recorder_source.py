@@ -57,7 +57,8 @@ node.destroy_node()
 
 def test_a_failed_subscription_thread_stops_the_recording_with_its_reason(
         procs: ProcessGroup) -> None:
-    proc = procs.start('source', [sys.executable, '-c', SCRIPT])
+    # The script reaches into the DDS backend (its writer, its context): run it there.
+    proc = procs.start('source', [sys.executable, '-c', SCRIPT], WORM_RUNTIME='dds')
     line = proc.wait_for(r'^failure: ', timeout=40).string
     assert 'recording stopped: the subscription thread failed: ValueError: a callback failed' \
         in line, proc.output

@@ -53,7 +53,9 @@ WAITS = {
 
 def test_waiting_verbs_sleep_and_end_on_a_signal(procs: ProcessGroup, tmp_path: Path) -> None:
     # All at once (one measurement window for all of them keeps the suite short).
-    started = {verb: procs.worm(verb, *(a.replace('{tmp}', str(tmp_path)) for a in argv))
+    # Our own waits: under rclpy `worm param` hands over to `ros2 param`, so the DDS backend.
+    started = {verb: procs.worm(verb, *(a.replace('{tmp}', str(tmp_path)) for a in argv),
+                                WORM_RUNTIME='dds')
                for verb, (argv, _, _) in WAITS.items()}
     for verb, proc in started.items():
         proc.wait_for(WAITS[verb][1], timeout=30)

@@ -61,7 +61,11 @@ def stopped_by_signal(err: BaseException) -> bool:
     if isinstance(err, ros.ExternalShutdownException):
         return True
     if ros.BACKEND != 'dds':
-        return False
+        # rclpy's handlers shut the context down on SIGINT/SIGTERM: an error that says the
+        # context is gone (NotInitializedException, or an RCLError 'context is not valid' from
+        # building a node), raised while it is gone, is that stop. Any other error is shown.
+        gone = type(err).__name__ == 'NotInitializedException' or 'context' in str(err)
+        return gone and not ros.ok()
     from worm_common.dds.context import signal_received
     return signal_received() is not None
 

@@ -18,6 +18,11 @@ NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
 def test_run_time_fields_apply_at_once_and_the_changed_names_are_returned(rig, wait_for, spin):
     driver, _ = rig(watchdog_timeout=0.5, telemetry_rate=0.1)
     spin(driver)
+    # The start-up sweep may still be under way (positions go first on a busy machine).
+    def swept() -> bool:
+        driver.update()
+        return driver.diagnostics()[0].as_dict()['telemetry_age'] != 'unknown'
+    assert wait_for(swept, timeout=2.0)
     assert not driver.update().telemetry  # the next telemetry is 10 s away
     changed = driver.reconfigure(replace(driver.config, watchdog_timeout=2.0, telemetry_rate=20.0,
                                          retries=0, timeout=0.01))

@@ -58,7 +58,8 @@ def test_killed_bus_node_makes_the_controller_stale_and_a_restart_recovers(
     # The twin keeps running on the held command: a second of its joint states, and the gait.
     probe.wait('twin/joint_states', lambda r: r['t'] > stale['t'] + 1.0, after=stale['line'])
     twin_states = list(probe.records('twin/joint_states', stale['line']))
-    assert len(twin_states) > 50, len(twin_states)
+    # The twin publishes at 50 Hz (its publish_rate): at least 90 % of that in the second.
+    assert len(twin_states) >= 45, len(twin_states)
     assert not list(probe.records('joint_states', stale['line'] + 1))
     assert all(p.popen.poll() is None for p in others)
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 import importlib
 import os
+import sys
 import time
 from typing import Any, TYPE_CHECKING
 
@@ -147,7 +148,30 @@ else:
 
         from worm_common.startup import restore_keyboard_interrupt
         restore_keyboard_interrupt()
+        _quiet_half_built_executors()
         rclpy.init(args=args, context=context, domain_id=domain_id,
                    signal_handler_options=signal_handler_options)
+
+    def _quiet_half_built_executors() -> None:
+        """
+        Drop the one noise rclpy (Jazzy) prints when a signal interrupts an executor's build.
+
+        ``Executor.__init__`` sets ``_sigint_gc`` last; when SIGINT (KeyboardInterrupt) or
+        SIGTERM (the context shut down) interrupts it, ``__del__`` reads the missing attribute
+        and Python prints 'Exception ignored in ... AttributeError' with a traceback. Nothing
+        was lost: that one is dropped, every other unraisable error goes to the usual hook.
+        """
+        previous = sys.unraisablehook
+        if getattr(previous, 'worm_quiet', False):
+            return
+
+        def hook(unraisable: Any) -> None:
+            exc = unraisable.exc_value
+            if isinstance(exc, AttributeError) and getattr(exc, 'name', '') == '_sigint_gc':
+                return
+            previous(unraisable)
+
+        hook.worm_quiet = True  # type: ignore[attr-defined]
+        sys.unraisablehook = hook
 
     GraphWaiter = _SleepingGraphWaiter

@@ -15,19 +15,13 @@ then ``destroy_node()`` and ``try_shutdown()``. Additions, each found running un
 
 from __future__ import annotations
 
-import signal
 from typing import Any, Callable
 
 from worm_common import ros
+from worm_common.startup import ignore_stop_signals
 
 
-__all__ = ['ignore_stop_signals', 'spin_node']
-
-
-def ignore_stop_signals() -> None:
-    """Ignore SIGINT and SIGTERM from now on (the process is stopping; main thread only)."""
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, signal.SIG_IGN)
+__all__ = ['spin_node']
 
 
 def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,

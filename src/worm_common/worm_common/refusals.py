@@ -1,12 +1,15 @@
 """
 Which refused input messages a node logs: the first of each reason, then one per period.
 
-No I/O and no clock: the node passes ``time.monotonic()``. rclpy's ``throttle_duration_sec``
-does not do this: its throttle starts with the first *throttled* call, so the second identical
-refusal was logged at once (40-50 ms after the first).
+``note`` has no I/O and no clock (the caller passes the time); ``warn`` logs its line. rclpy's
+``throttle_duration_sec`` does not do this: its throttle starts with the first *throttled* call,
+so the second identical refusal was logged at once (40-50 ms after the first).
 """
 
 from __future__ import annotations
+
+import time
+from typing import Any
 
 
 __all__ = ['RefusalLog']
@@ -40,3 +43,9 @@ class RefusalLog:
             return None
         self._last = now
         return f'{self.prefix}{reason} ({self.count} refused so far)'
+
+    def warn(self, logger: Any, reason: str, now: float | None = None) -> None:
+        """Count ``reason`` and log its line as a warning on ``logger`` unless throttled."""
+        line = self.note(reason, time.monotonic() if now is None else now)
+        if line is not None:
+            logger.warning(line)

@@ -19,7 +19,7 @@ import threading
 
 
 __all__ = ['EXECUTABLES', 'MODULES', 'guard_startup', 'guard_if_executable',
-           'restore_keyboard_interrupt', 'startup_guarded']
+           'ignore_stop_signals', 'restore_keyboard_interrupt', 'startup_guarded']
 
 #: The console scripts of the worm packages (their ``setup.py`` entry points).
 EXECUTABLES = frozenset({'worm', 'bus', 'virtual_bus', 'twin', 'planner', 'controller',
@@ -65,6 +65,12 @@ def restore_keyboard_interrupt() -> None:
     if _guarded and threading.current_thread() is threading.main_thread() and \
             signal.getsignal(signal.SIGINT) == signal.SIG_DFL:
         signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def ignore_stop_signals() -> None:
+    """Ignore SIGINT and SIGTERM from now on (the process is stopping; main thread only)."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
 
 
 guard_if_executable((getattr(sys, 'argv', None) or [''])[0], getattr(sys, 'orig_argv', ()))

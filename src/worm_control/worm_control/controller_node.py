@@ -15,7 +15,6 @@ node keeps its previous state.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-import time
 from typing import Any
 
 from worm_common import messages, ros
@@ -86,9 +85,7 @@ class ControllerNode(ros.Node):
             setter(list(msg.name), list(msg.position), list(msg.velocity),
                    stamp=supervision.trusted_stamp(stamp, now))
         except InputError as err:
-            line = self._refusals[topic].note(str(err), time.monotonic())
-            if line is not None:
-                self.get_logger().warning(line)
+            self._refusals[topic].warn(self.get_logger(), str(err))
 
     def _reconfigure(self, changes: dict[str, Any]) -> None:
         """Apply run-time parameter changes, or raise ConfigError to refuse them (config kept)."""

@@ -36,9 +36,6 @@ __all__ = ['BusNode', 'main']
 #: Seconds a parameter update waits for the worker to take it (a pass with missing servos can
 #: take a few timeouts); then it is refused, not applied later.
 RECONFIGURE_WAIT = 5.0
-#: Seconds between two logged refusals once each distinct reason has been logged once.
-REFUSAL_LOG_PERIOD = 2.0
-_REASONS_LOGGED = 32
 
 
 class BusNode(ros.Node):
@@ -49,7 +46,7 @@ class BusNode(ros.Node):
         config = parameters.declare(self, PARAMETERS, config_from, 'bus parameters')
         self._config = config
         log = forwarding_logger(f'worm_driver.bus_node.{id(self)}', self.get_logger())
-        self._refusals = RefusalLog(REFUSAL_LOG_PERIOD, _REASONS_LOGGED)
+        self._refusals = RefusalLog()
         self._joint_states = self.create_publisher(messages.JointState, 'joint_states', 10)
         self._servo_states = self.create_publisher(messages.ServoStates, 'servo_states', 10)
         self._diagnostics = self.create_publisher(messages.DiagnosticArray, '/diagnostics', 10)
@@ -97,9 +94,7 @@ class BusNode(ros.Node):
 
     def refuse(self, reason: str) -> None:
         """Log a refused joint command: the first of each reason at once, then throttled."""
-        line = self._refusals.note(reason, time.monotonic())
-        if line is not None:
-            self.get_logger().warning(line)
+        self._refusals.warn(self.get_logger(), reason)
 
     def publishing(self) -> bool:
         """Whether the context still runs (rclpy's SIGINT handler shuts it down first)."""

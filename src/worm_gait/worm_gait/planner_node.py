@@ -9,7 +9,6 @@ parameters run a gait at start-up, so a launch file alone runs one. See docs/gai
 
 from __future__ import annotations
 
-import time
 from typing import Any, Callable
 
 from worm_common import messages, ros
@@ -81,9 +80,8 @@ class PlannerNode(ros.Node):
 
     def _on_range(self, msg: Any) -> None:
         reason = self._planner.update_range(float(msg.range))
-        line = self._range_refusals.note(reason, time.monotonic()) if reason else None
-        if line:
-            self.get_logger().warning(line)
+        if reason:
+            self._range_refusals.warn(self.get_logger(), reason)
 
     def _reconfigure(self, changes: dict[str, Any]) -> None:
         config, planner = reconfigure(self._config, changes, self._planner.status().state)

@@ -88,9 +88,7 @@ class TwinNode(ros.Node):
 
     def _refuse(self, reason: str) -> None:
         self._status.refuse(reason)
-        line = self._refusal_log.note(reason, time.monotonic())
-        if line is not None:
-            self.get_logger().warning(line)
+        self._refusal_log.warn(self.get_logger(), reason)
 
     def _reconfigure(self, changes: dict[str, Any]) -> None:
         settings, config = update(self._settings, self._core.config, changes)

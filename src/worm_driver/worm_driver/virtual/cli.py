@@ -15,6 +15,7 @@ import signal
 import sys
 
 from worm_common.rosargs import remove_ros_args
+from worm_common.startup import ignore_stop_signals
 from worm_description.errors import WormError
 from worm_driver.verbs.bus import register
 
@@ -41,8 +42,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         # Stopping: the interpreter's finalization puts back SIGINT's default action, and a
         # second SIGINT (terminal and launcher both send one) must not kill it on the way out.
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, signal.SIG_IGN)
+        ignore_stop_signals()
 
 
 if __name__ == '__main__':

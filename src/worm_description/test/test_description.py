@@ -49,3 +49,15 @@ def test_health_of_turns_values_into_text_in_order() -> None:
     assert health.as_dict() == {'rate': '40.5', 'port': '/dev/tty0'}
     assert (health.level, health.hardware_id) == (Level.WARN, 'hw')
     assert [int(level) for level in Level] == [0, 1, 2, 3]
+
+
+def test_shared_checks_name_the_bad_value_in_the_callers_error() -> None:
+    from worm_description.checks import check_joint_names, check_rate
+    check_rate('rate', 50.0, 100.0, ValueError)
+    for bad in (0.0, -1.0, math.inf, math.nan, 101.0):
+        with pytest.raises(KeyError, match=f'rate {bad} Hz must be in'):
+            check_rate('rate', bad, 100.0, KeyError)
+    check_joint_names(('a', 'b'), ValueError)
+    for names in ((), ('a', 'a'), ('a', ''), ('a', 3)):
+        with pytest.raises(ParameterError, match='must be unique non-empty names'):
+            check_joint_names(names, ParameterError)

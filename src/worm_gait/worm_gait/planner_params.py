@@ -15,6 +15,7 @@ import math
 from typing import Any
 
 from worm_common.parameters import specs_for
+from worm_description.checks import check_joint_names, check_rate
 from worm_description.robot import default_robot
 from worm_gait.errors import GaitParameterError
 from worm_gait.planner import GaitPlanner
@@ -49,14 +50,9 @@ class PlannerNodeConfig:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'joint_names', tuple(self.joint_names))
-        for name, top in (('rate', 1000.0), ('status_rate', 100.0)):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0 < value <= top):
-                raise GaitParameterError(f'{name} {value} Hz must be in (0, {top:g}]')
-        names = self.joint_names
-        if not names or not all(isinstance(n, str) and n for n in names) \
-                or len(set(names)) != len(names):
-            raise GaitParameterError(f'joint_names {list(names)} must be unique non-empty names')
+        check_rate('rate', self.rate, 1000.0, GaitParameterError)
+        check_rate('status_rate', self.status_rate, 100.0, GaitParameterError)
+        check_joint_names(self.joint_names, GaitParameterError)
         if self.trajectory not in _PROFILES:
             raise GaitParameterError(
                 f'trajectory {self.trajectory!r} must be one of {", ".join(_PROFILES)}')

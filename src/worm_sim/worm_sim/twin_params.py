@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from worm_common.parameters import ParameterSpec, specs_for
+from worm_description.checks import check_joint_names, check_rate
 from worm_description.errors import ParameterError
 from worm_description.robot import default_robot, RobotParameters
 from worm_sim.config import RUNTIME_FIELDS, TwinConfig, TwinMode
@@ -48,14 +49,9 @@ class NodeSettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'joint_names', tuple(self.joint_names))
-        names = self.joint_names
-        if not names or not all(isinstance(n, str) and n for n in names) \
-                or len(set(names)) != len(names):
-            raise SimConfigError(f'joint_names {list(names)} must be unique non-empty names')
-        for name, top in (('publish_rate', 1000.0), ('diagnostics_rate', 100.0)):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0 < value <= top):
-                raise SimConfigError(f'{name} {value} Hz must be in (0, {top:g}]')
+        check_joint_names(self.joint_names, SimConfigError)
+        check_rate('publish_rate', self.publish_rate, 1000.0, SimConfigError)
+        check_rate('diagnostics_rate', self.diagnostics_rate, 100.0, SimConfigError)
         if not (math.isfinite(self.max_catch_up) and self.max_catch_up >= 1 / self.publish_rate):
             raise SimConfigError(f'max_catch_up {self.max_catch_up} s must be at least one '
                                  f'publish period ({1 / self.publish_rate:g} s)')

@@ -1,0 +1,23 @@
+# Injected by build.sh with -DCMAKE_PROJECT_INCLUDE. The PyPI ROS 2 wheels export CMake targets
+# whose include folders are those of the Python they were built with (/opt/python/cpXY-cpXY/...,
+# absent here): at the end of the top folder, point them at this venv's Python and numpy.
+function(_worm_relocate_wheel_paths)
+  get_property(targets DIRECTORY "${CMAKE_SOURCE_DIR}" PROPERTY IMPORTED_TARGETS)
+  foreach(target IN LISTS targets)
+    get_target_property(dirs ${target} INTERFACE_INCLUDE_DIRECTORIES)
+    if(NOT dirs)
+      continue()
+    endif()
+    set(fixed "")
+    foreach(dir IN LISTS dirs)
+      if(dir MATCHES "^/opt/python/cp[0-9]+-cp[0-9]+[a-z]*/include/python")
+        set(dir "${WORM_PYTHON_INCLUDE}")
+      elseif(dir MATCHES "^/opt/python/.*/numpy/_core/include$|^/opt/python/.*/numpy/core/include$")
+        set(dir "${WORM_NUMPY_INCLUDE}")
+      endif()
+      list(APPEND fixed "${dir}")
+    endforeach()
+    set_target_properties(${target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${fixed}")
+  endforeach()
+endfunction()
+cmake_language(DEFER DIRECTORY "${CMAKE_SOURCE_DIR}" CALL _worm_relocate_wheel_paths)

@@ -1,7 +1,8 @@
 """
 The whole emulated stack's CPU, the twin's real time and the topic rates, in one run.
 
-    .venv/bin/python bench/stack_cpu.py [--cycles 3] [--load K] [--runs 1] [--json]
+    .venv/bin/python bench/stack_cpu.py [--cycles 3] [--load K] [--runs 1] [--runtime rclpy,dds]
+                                        [--json]
 
 Runs ``worm demo`` (the emulated scenario headless, recorder on: virtual bus, bus node, twin,
 planner, controller, recorder, launcher and ``worm demo`` itself) for ``--cycles`` gait cycles
@@ -12,8 +13,10 @@ rusage of the demo and all it waited for, as ``/usr/bin/time`` counts it.
 
 In the same run, before the stack, a baseline: a raw cyclonedds-python JointState writer and
 reader pair at 50 Hz (IdlStruct types, ``write``, a WaitSet and ``take``), each in its own
-process. ``--load K`` keeps K cores busy with a CPU hog during the stack's run. Loopback only,
-in a private domain. Prints a table of figures against the targets of docs/bringup.md.
+process. ``--load K`` keeps K cores busy with a CPU hog during the stack's run. ``--runtime``
+runs the demo once per runtime and run (``WORM_RUNTIME``: rclpy, dds), in turn, so both stand in
+one table; the default is both where rclpy can run the nodes, else dds. Loopback only, in a
+private domain. Prints a table of figures against the targets of docs/bringup.md.
 """
 
 from __future__ import annotations
@@ -131,14 +134,24 @@ FLOOR_IMPORTS = {
     'controller': 'numpy, yaml, cyclonedds.domain, rosbags.typesys',
     'record': 'numpy, yaml, cyclonedds.domain, rosbags.typesys, rosbags.rosbag2',
 }
+#: Under rclpy a node imports rclpy and its message packages instead of the DDS backend.
+RCLPY_IMPORTS = 'rclpy.node, sensor_msgs.msg, diagnostic_msgs.msg, worm_msgs.msg'
 
 
-def startup_floor() -> dict[str, float]:
+def floor_imports(runtime: str) -> dict[str, str]:
+    """FLOOR_IMPORTS of the processes that run on ``runtime``."""
+    if runtime != 'rclpy':
+        return FLOOR_IMPORTS
+    return {name: mods.replace('cyclonedds.domain, rosbags.typesys', RCLPY_IMPORTS)
+            for name, mods in FLOOR_IMPORTS.items()}
+
+
+def startup_floor(env: dict[str, str]) -> dict[str, float]:
     """Wall time for the demo's processes to start Python and import their libraries at once."""
     t0 = time.monotonic()
-    procs = [subprocess.Popen([sys.executable, '-c', f'import {mods}'],
+    procs = [subprocess.Popen([sys.executable, '-c', f'import {mods}'], env=env,
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-             for mods in FLOOR_IMPORTS.values()]
+             for mods in floor_imports(env.get('WORM_RUNTIME', 'dds')).values()]
     usage = 0.0
     for p in procs:
         _, _, ru = os.wait4(p.pid, 0)
@@ -204,11 +217,11 @@ class Demo:
 
 
 def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dict[str, Any]:
-    """One demo run under ``load`` hog cores: every figure of the table."""
+    """One demo run under ``load`` hog cores, on ``env``'s WORM_RUNTIME: every figure."""
     hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(load)]
     out = Path(tempfile.mkdtemp(prefix='stack-cpu-'))
     try:
-        floor = startup_floor()        # under the same load, right before the stack
+        floor = startup_floor(env)     # under the same load, right before the stack
         demo = Demo(cycles, out / 'demo', env, period)
         whole = demo.wait(timeout=60 + 10 * cycles)
     finally:
@@ -221,7 +234,8 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
     (g0, w0), (g1, w1) = demo.marks['gait'], demo.marks['stopped']
     cpu = demo.tree.by_name(g0, g1)
     result: dict[str, Any] = {
-        'load': load, 'cycles': cycles, 'out': str(out / 'demo'),
+        'runtime': env.get('WORM_RUNTIME', ''), 'load': load, 'cycles': cycles,
+        'out': str(out / 'demo'),
         'whole': {**whole, 'cores': whole['cpu_s'] / whole['wall_s']},
         'system_up_s': demo.up_s, 'startup_floor': floor,
         'startup_cpu_s': sum(p.cpu_between(0.0, demo.marks['up'][0])
@@ -240,6 +254,12 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
     return result
 
 
+def default_runtimes() -> list[str]:
+    """Both runtimes where rclpy runs the nodes here, else the built-in one."""
+    from worm_common.ros import rclpy_missing
+    return ['rclpy', 'dds'] if rclpy_missing() is None else ['dds']
+
+
 def main() -> int:
     """Parse the arguments, run the baseline and the stack, print the table."""
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -248,6 +268,9 @@ def main() -> int:
     p.add_argument('--runs', type=int, default=1)
     p.add_argument('--period', type=float, default=0.25, help='/proc sample period [s]')
     p.add_argument('--baseline-seconds', type=float, default=BASELINE_S)
+    p.add_argument('--runtime', default=None,
+                   help='comma-separated runtimes, each run in turn (default: rclpy,dds where '
+                   'rclpy can run the nodes, else dds)')
     p.add_argument('--json', action='store_true')
     p.add_argument('--raw', nargs=2, metavar=('ROLE', 'SECONDS'), help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -256,7 +279,9 @@ def main() -> int:
         return 0
     env = _env()
     base = baseline(env, args.baseline_seconds)
-    runs = [run_stack(args.cycles, args.load, env, args.period) for _ in range(args.runs)]
+    runtimes = args.runtime.split(',') if args.runtime else default_runtimes()
+    runs = [run_stack(args.cycles, args.load, {**env, 'WORM_RUNTIME': runtime}, args.period)
+            for _ in range(args.runs) for runtime in runtimes]
     result = {'baseline': base, 'runs': runs, 'nproc': os.cpu_count()}
     if args.json:
         print(json.dumps(result, indent=2))

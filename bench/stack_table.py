@@ -33,7 +33,8 @@ def print_run(run: dict[str, Any], pair: float) -> None:
     if 'error' in run:
         print(f'run failed: {run["error"]}\n{run.get("output", "")}')
         return
-    print(f'\n### load {run["load"]}, {run["cycles"]} cycles ({run["out"]})\n')
+    runtime = run.get('runtime') or 'default runtime'
+    print(f'\n### {runtime}, load {run["load"]}, {run["cycles"]} cycles ({run["out"]})\n')
     print('| figure | value | target | |\n|---|---|---|---|')
     whole = run['whole']
     _row('whole demo (user + sys) / wall', f'{whole["cores"]:.2f} ({whole["cpu_s"]:.1f} s / '

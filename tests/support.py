@@ -72,16 +72,20 @@ left_running: Callable[..., list[tuple[int, str]]] = _LEFT.left_running
 
 
 def ros_environment(domain_id: int, tmp_path: Path) -> dict[str, str]:
-    """A copy of os.environ for one test: its own domain and tag, loopback-only discovery."""
+    """
+    A copy of os.environ for one test: its own domain, loopback-only discovery.
+
+    The domain alone keeps tests apart: a Cyclone discovery ``<Tag>`` would too, but it is a
+    Cyclone extension that Fast DDS (rclpy's default RMW) does not carry, so a tagged Cyclone
+    participant ignores every rclpy peer.
+    """
     env = dict(os.environ)
-    tag = f'worm-test-{os.getpid()}-{domain_id}-{tmp_path.name}'
     env.update({
         'ROS_DOMAIN_ID': str(domain_id),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
         'CYCLONEDDS_URI': (
             '<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/>'
-            '</Interfaces></General><Discovery><Tag>' + tag + '</Tag></Discovery></Domain>'
-            '</CycloneDDS>'),
+            '</Interfaces></General></Domain></CycloneDDS>'),
         'PYTHONUNBUFFERED': '1',
         'WORM_TEST_TMP': str(tmp_path),
     })

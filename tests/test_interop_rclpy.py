@@ -1,8 +1,9 @@
 """
 Our DDS backend against real ROS 2 Jazzy (rclpy, rmw_cyclonedds_cpp, ros2 CLI, rosbag2).
 
-These run where rclpy imports (a sourced ROS 2 Jazzy with this workspace built); elsewhere they
-skip. The DDS-side processes get WORM_RUNTIME=dds and an LD_LIBRARY_PATH without ROS's own
+These run where rclpy imports with worm_msgs built: the venv of ./dev with Jazzy's rclpy from PyPI
+(rmw_fastrtps_cpp, so these cross vendors: Fast DDS against the backend's Cyclone DDS), or a
+sourced ROS 2 Jazzy with this workspace built; elsewhere they skip. The DDS-side processes get WORM_RUNTIME=dds and an LD_LIBRARY_PATH without ROS's own
 Cyclone DDS, so each side uses its own library, as on two machines.
 """
 
@@ -19,10 +20,12 @@ import sys
 import pytest
 
 from tests.support import ProcessGroup
+from worm_common.typestore import WORM_MSGS
 
 
-pytestmark = pytest.mark.skipif(importlib.util.find_spec('rclpy') is None,
-                                reason='needs a sourced ROS 2 Jazzy (rclpy not importable)')
+pytestmark = pytest.mark.skipif(
+    importlib.util.find_spec('rclpy') is None or importlib.util.find_spec('worm_msgs') is None,
+    reason='needs rclpy with worm_msgs built (./dev on Linux x86_64, or a sourced ROS 2 Jazzy)')
 PEER = Path(__file__).parent / 'nodes' / 'interop_peer.py'
 SAMPLES = {
     'sensor_msgs/msg/JointState': {'name': ['joint_1', 'joint_2'], 'position': [0.5, -0.25],
@@ -113,17 +116,24 @@ def test_ros2_cli_sees_a_dds_backend_node_and_echoes_its_topic(procs: ProcessGro
     assert 'Node name: interop_pub' in info.stdout, info.stdout
 
 
-def test_type_hashes_equal_the_ones_rosidl_generated() -> None:
+def _rosidl_type_hash(type_name: str) -> str:
+    """The hash rosidl generated for ``pkg/msg/Name``, from its type description (share/)."""
+    pkg, _, name = type_name.split('/')
+    prefixes = [*os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep), sys.prefix]
+    for prefix in filter(None, prefixes):
+        path = Path(prefix) / 'share' / pkg / 'msg' / f'{name}.json'
+        if path.is_file():
+            return str(json.loads(path.read_text())['type_hashes'][0]['hash_string'])
+    raise AssertionError(f'no type description of {type_name} under {prefixes}')
+
+
+@pytest.mark.parametrize('type_name', [
+    *(f'worm_msgs/msg/{name}' for name in WORM_MSGS), 'tf2_msgs/msg/TFMessage'])
+def test_type_hashes_equal_the_ones_rosidl_generated(type_name: str) -> None:
     from worm_common.dds.typesupport import type_hash
-    from worm_common.typestore import WORM_MSGS
-    prefixes = os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
-    found = 0
-    for name in WORM_MSGS:
-        for prefix in prefixes:
-            path = Path(prefix) / 'share' / 'worm_msgs' / 'msg' / f'{name}.json'
-            if path.is_file():
-                expected = json.loads(path.read_text())['type_hashes'][0]['hash_string']
-                assert type_hash(f'worm_msgs/msg/{name}') == expected, name
-                found += 1
-                break
-    assert found == len(WORM_MSGS), 'build worm_msgs with colcon first'
+    assert type_hash(type_name) == _rosidl_type_hash(type_name)
+
+
+def test_tf2_msgs_built_here_has_jazzys_type_hash() -> None:
+    # Jazzy's tf2_msgs/msg/TFMessage (geometry2 0.36), as ros2 topic info -v shows it.
+    assert _rosidl_type_hash('tf2_msgs/msg/TFMessage').startswith('RIHS01_e369d0f0')

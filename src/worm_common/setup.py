@@ -63,6 +63,7 @@ setup(
             'topic = worm_common.verbs.topic:register',
             'launch = worm_common.verbs.launch:register',
             'param = worm_common.verbs.param:register',
+            'doctor = worm_common.verbs.doctor:register',
         ],
     },
 )

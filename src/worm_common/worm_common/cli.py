@@ -27,6 +27,8 @@ def build_parser() -> argparse.ArgumentParser:
     """Parser with every installed verb registered."""
     parser = argparse.ArgumentParser(
         prog='worm', description='Worm robot tools: nodes, topics, launch, bus, sim, gait, bags.')
+    parser.add_argument('--version', action=_VersionAction,
+                        help='the version, the runtime and the RMW, then exit')
     parser.add_argument('--log-level', default='info',
                         choices=['debug', 'info', 'warning', 'error'],
                         help='log level of the command itself')
@@ -39,6 +41,23 @@ def build_parser() -> argparse.ArgumentParser:
             continue
         register(sub)
     return parser
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: loads the runtime only when asked (the line names it)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS,
+                         help=str(kwargs.get('help', '')))
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
+        from worm_common.verbs.doctor import version_line
+        try:
+            print(version_line())
+        except WormError as err:
+            parser.exit(1, f'worm: {err}\n')
+        parser.exit(0)
 
 
 def _broken_verb(sub: argparse._SubParsersAction, name: str, target: str,  # type: ignore[type-arg]

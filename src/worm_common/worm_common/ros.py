@@ -7,8 +7,10 @@ Node modules import ROS only through this module (and ``worm_common.messages``):
 
     class Talker(ros.Node): ...
 
-``WORM_RUNTIME=rclpy`` or ``WORM_RUNTIME=dds`` forces a backend; a forced backend that cannot be
-loaded is an error that says why. ``BACKEND`` names the one in use.
+Unset, ``WORM_RUNTIME`` means rclpy where it imports with worm_msgs beside it (a ROS 2 Jazzy, or
+the venv of ./dev with Jazzy's rclpy from PyPI), else the DDS backend. ``WORM_RUNTIME=rclpy`` or
+``WORM_RUNTIME=dds`` forces a backend; a forced backend that cannot be loaded is an error that says
+why. ``BACKEND`` names the one in use, ``runtime_info()`` its version and RMW.
 
 One name is ours, not rclpy's: ``GraphWaiter(context)``, whose ``wait(timeout_sec)`` sleeps until
 the ROS graph changes (True) or the timeout. rclpy has no public graph-event wait, so under rclpy
@@ -19,7 +21,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 import importlib
+from importlib import metadata
+import importlib.util
 import os
+from pathlib import Path
+import re
 import sys
 import time
 from typing import Any, TYPE_CHECKING
@@ -32,26 +38,42 @@ __all__ = [
     'FloatingPointRange', 'GraphWaiter', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
     'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'init', 'ok',
-    'qos_profile_sensor_data', 'qos_profile_system_default', 'select_backend', 'shutdown', 'spin',
-    'spin_once', 'spin_until_future_complete', 'try_shutdown',
+    'qos_profile_sensor_data', 'qos_profile_system_default', 'runtime_info', 'select_backend',
+    'shutdown', 'spin', 'spin_once', 'spin_until_future_complete', 'try_shutdown',
 ]
 
+#: Interface packages the nodes need beside rclpy (PyPI's rclpy has neither: ./dev builds them).
+RCLPY_INTERFACES = ('worm_msgs', 'tf2_msgs')
+
+
+def rclpy_missing() -> str | None:
+    """Why rclpy cannot run our nodes here (rclpy or an interface package absent), or None."""
+    try:
+        importlib.import_module('rclpy')
+    except ImportError as err:
+        return f'rclpy does not import ({err})'
+    absent = [p for p in RCLPY_INTERFACES if importlib.util.find_spec(p) is None]
+    if absent:
+        return (f'rclpy imports but {" and ".join(absent)} do not (build them: ./dev setup, '
+                'or colcon build in a ROS 2 workspace)')
+    return None
+
+
 def select_backend(env: dict[str, str] | None = None) -> str:
-    """'rclpy' if it imports (or is forced), else 'dds'; a forced backend must load."""
+    """'rclpy' if it runs our nodes here (or is forced), else 'dds'; a forced backend must load."""
     env = dict(os.environ) if env is None else env
     forced = env.get('WORM_RUNTIME', '').strip().lower()
     if forced not in ('', 'rclpy', 'dds'):
         raise RuntimeBackendError(f'WORM_RUNTIME={forced!r}: expected rclpy or dds')
     if forced in ('', 'rclpy'):
-        try:
-            importlib.import_module('rclpy')
+        why = rclpy_missing()
+        if why is None:
             return 'rclpy'
-        except ImportError as err:
-            if forced == 'rclpy':
-                raise RuntimeBackendError(
-                    f'WORM_RUNTIME=rclpy but rclpy does not import ({err}); source a ROS 2 '
-                    'Jazzy installation (source /opt/ros/jazzy/setup.bash) or unset '
-                    'WORM_RUNTIME to use the built-in DDS backend') from err
+        if forced == 'rclpy':
+            raise RuntimeBackendError(
+                f'WORM_RUNTIME=rclpy but {why}; run ./dev setup (Linux x86_64, CPython '
+                '3.10-3.13) or source a ROS 2 Jazzy installation, or unset WORM_RUNTIME to '
+                'use the built-in DDS backend')
     try:
         importlib.import_module('cyclonedds')
     except ImportError as err:
@@ -59,6 +81,32 @@ def select_backend(env: dict[str, str] | None = None) -> str:
             f'the DDS backend needs the cyclonedds package ({err}); install it with '
             "pip install 'cyclonedds>=11.0.1,<12' or use rclpy") from err
     return 'dds'
+
+
+def runtime_info() -> dict[str, str]:
+    """The runtime in use: ``runtime`` (rclpy or dds), its ``version`` and the ``rmw``."""
+    if BACKEND == 'rclpy':
+        from rclpy.utilities import get_rmw_implementation_identifier
+        return {'runtime': 'rclpy', 'version': _rclpy_version(),
+                'rmw': str(get_rmw_implementation_identifier())}
+    return {'runtime': 'dds', 'version': f'cyclonedds {metadata.version("cyclonedds")}',
+            'rmw': 'built-in (rmw_cyclonedds_cpp wire layout)'}
+
+
+def _rclpy_version() -> str:
+    """The version of rclpy: its PyPI wheel's, or the package.xml of a ROS 2 installation."""
+    for dist in ('ros-rclpy', 'rclpy'):
+        try:
+            return metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            pass
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        xml = Path(get_package_share_directory('rclpy'), 'package.xml').read_text()
+        found = re.search(r'<version>([^<]+)</version>', xml)
+        return found.group(1) if found else 'unknown'
+    except Exception:  # no ament index: a version we cannot tell is not an error
+        return 'unknown'
 
 
 class _SleepingGraphWaiter:

@@ -103,18 +103,20 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started
         ros.try_shutdown()
 
 
-def _report(out: Path) -> dict[str, Any]:
+def _report(out: Path, runtime: dict[str, str]) -> dict[str, Any]:
     from worm_bag.analysis import build_report, CompareOptions
     from worm_bag.plots import write_plots
     from worm_bag.report import to_dict, to_markdown
     # In the emulated scenario the twin estimates the odometry the robot cannot measure.
     options = CompareOptions(odom='/worm/twin/odom')
     report = build_report(str(out / 'bag'), None, options)
+    print(f'Runtime: {runtime["runtime"]} {runtime["version"]} ({runtime["rmw"]})\n')
     print(to_markdown(report), end='')
-    (out / 'report.json').write_text(json.dumps(to_dict(report), indent=2))
+    record = {'runtime': runtime, **to_dict(report)}
+    (out / 'report.json').write_text(json.dumps(record, indent=2))
     written = write_plots(report, out / 'plots')
     _say(f'{len(written)} plots in {out / "plots"}; report.json and launch.log in {out}')
-    return to_dict(report)
+    return record
 
 
 def run(args: argparse.Namespace) -> int:
@@ -131,6 +133,8 @@ def run(args: argparse.Namespace) -> int:
     from worm_common import ros
     # SIGTERM before ros.init() (which takes it over) must not leave the launch behind.
     signal.signal(signal.SIGTERM, _interrupt)
+    runtime = ros.runtime_info()
+    _say(f'runtime: {runtime["runtime"]} {runtime["version"]} ({runtime["rmw"]})')
     started = time.monotonic()
     launch = _launch(args, out, env)
     problem: str | None
@@ -148,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         _say(f'FAILED: {problem}; the last lines of {out / "launch.log"}:')
         print(''.join((out / 'launch.log').read_text(errors='replace').splitlines(True)[-30:]))
         return 1
-    report = _report(out)
+    report = _report(out, runtime)
     if not report['valid']:
         _say(f'FAILED: {report["problem"]}; the comparison above is not valid')
         return 1

@@ -1,16 +1,17 @@
 """
 ``worm param list | get | set | dump``: the ``ros2 param`` subset over a node's parameter services.
 
-On the DDS backend this talks rmw_cyclonedds' service layout, so it reaches our nodes and ROS 2
-nodes on Cyclone DDS. Under rclpy it hands over to ``ros2 param`` with the same arguments.
+It runs on the active runtime, so it needs no ``ros2`` command (PyPI's rclpy has none): under
+rclpy its clients are rclpy's and reach any node of the same RMW; on the DDS backend they talk
+rmw_cyclonedds' service layout, so they reach our nodes and ROS 2 nodes on Cyclone DDS. The
+output is ``ros2 param``'s.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import importlib
 import os
-import shutil
 import sys
 from typing import Any
 
@@ -45,30 +46,41 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 class _Remote:
-    """Parameter-service clients of one remote node."""
+    """Parameter-service clients of one remote node, on the active runtime."""
 
     def __init__(self, node_name: str, timeout: float) -> None:
         from worm_common import ros
-        if ros.BACKEND != 'dds':
-            raise WormError('under rclpy use `ros2 param`; worm param serves the DDS backend')
-        from worm_common.dds.context import get_default_context
-        from worm_common.dds.service import Client
         from worm_common.names import validate_full_topic_name
         validate_full_topic_name(node_name)
         ros.init(args=[])
         self._ros = ros
-        self._context = get_default_context()
         self._node = node_name
         self._timeout = timeout
-        self._client_cls = Client
         self._clients: dict[str, Any] = {}
+        if ros.BACKEND == 'rclpy':
+            import rclpy
+            self._local = rclpy.create_node(
+                f'worm_param_{os.getpid()}', start_parameter_services=False,
+                enable_rosout=False)
+        else:
+            from worm_common.dds.context import get_default_context
+            self._context = get_default_context()
 
-    def call(self, service: str, srv_type: str, **fields: Any) -> Any:
+    def _client(self, service: str, srv_type: str) -> Any:
         client = self._clients.get(service)
         if client is None:
-            client = self._client_cls(self._context, f'rcl_interfaces/srv/{srv_type}',
-                                      f'{self._node}/{service}')
+            name = f'{self._node}/{service}'
+            if self._ros.BACKEND == 'rclpy':
+                cls = getattr(importlib.import_module('rcl_interfaces.srv'), srv_type)
+                client = self._local.create_client(cls, name)
+            else:
+                from worm_common.dds.service import Client
+                client = Client(self._context, f'rcl_interfaces/srv/{srv_type}', name)
             self._clients[service] = client
+        return client
+
+    def call(self, service: str, srv_type: str, **fields: Any) -> Any:
+        client = self._client(service, srv_type)
         if not client.service_is_ready():
             print(f'waiting for node {self._node} (up to {self._timeout:g} s)', file=sys.stderr)
         if not client.wait_for_service(self._timeout):
@@ -76,35 +88,50 @@ class _Remote:
                 raise self._ros.ExternalShutdownException()
             raise WormError(f'node {self._node} not found: no {service} service within '
                             f'{self._timeout} s')
-        return client.call(timeout_sec=self._timeout, **fields)
+        if self._ros.BACKEND != 'rclpy':
+            return client.call(timeout_sec=self._timeout, **fields)
+        future = client.call_async(client.srv_type.Request(**fields))
+        self._ros.spin_until_future_complete(self._local, future, timeout_sec=self._timeout)
+        if not future.done():
+            if not self._ros.ok():
+                raise self._ros.ExternalShutdownException()
+            raise WormError(f'node {self._node}: no {service} reply within {self._timeout} s')
+        return future.result()
+
+    def value(self, msg: Any) -> tuple[int, Any]:
+        """(type, value) of an rcl_interfaces/ParameterValue."""
+        if self._ros.BACKEND == 'rclpy':
+            from rclpy.parameter import parameter_value_to_python
+            value = parameter_value_to_python(msg)
+            return int(msg.type), list(value) if hasattr(value, 'tolist') else value
+        from worm_common.dds.parameter_service import parameter_from_msg
+        from worm_common.dds.typesupport import message_class
+        param = parameter_from_msg(message_class('rcl_interfaces/msg/Parameter')(name='',
+                                                                                 value=msg))
+        return param.type_.value, param.value
+
+    def parameter_msg(self, name: str, value: Any) -> Any:
+        """rcl_interfaces/Parameter ``name`` = ``value``; ValueError/TypeError if it is none."""
+        param = self._ros.Parameter(name, value=value)
+        if self._ros.BACKEND == 'rclpy':
+            return param.to_parameter_msg()
+        from worm_common.dds.parameter_service import value_to_msg
+        from worm_common.dds.typesupport import message_class
+        return message_class('rcl_interfaces/msg/Parameter')(name=name, value=value_to_msg(param))
 
     def close(self) -> None:
+        if self._ros.BACKEND == 'rclpy':
+            self._local.destroy_node()
         self._ros.try_shutdown()
 
 
-def _value(msg: Any) -> Any:
-    from worm_common.dds.parameter_service import parameter_from_msg
-    from worm_common.dds.typesupport import message_class
-    return parameter_from_msg(message_class('rcl_interfaces/msg/Parameter')(name='', value=msg))
-
-
-def _ros2_param(args: argparse.Namespace) -> None:
-    """Under rclpy, ``ros2 param`` does the same job: hand over to it."""
-    from worm_common import ros
-    if ros.BACKEND != 'rclpy' or shutil.which('ros2') is None:
-        return
-    # --no-daemon: discovery in this process's environment (a daemon keeps the one it started
-    # with) and no ros2-daemon left running; we wait for the node with our own --timeout.
-    argv = ['ros2', 'param', args.param_verb, '--no-daemon']
-    if args.param_verb != 'list':  # ros2 param list has no --timeout (Jazzy)
-        argv += ['--timeout', str(max(1, math.ceil(args.timeout)))]  # our wait for the node
-    argv += ['--', args.node]  # values like -2.0 stay values
-    argv += [getattr(args, k) for k in ('name', 'value') if getattr(args, k, None) is not None]
-    os.execvp('ros2', argv)
+#: rcl_interfaces/ParameterType, as ``ros2 param get`` names it.
+_TYPE_NAMES = {1: 'Boolean value is', 2: 'Integer value is', 3: 'Double value is',
+               4: 'String value is', 5: 'Byte values are', 6: 'Boolean values are',
+               7: 'Integer values are', 8: 'Double values are', 9: 'String values are'}
 
 
 def _with_remote(args: argparse.Namespace, body: Any) -> int:
-    _ros2_param(args)
     remote = _Remote(args.node, args.timeout)
     try:
         return int(body(remote))
@@ -122,28 +149,27 @@ def _list(args: argparse.Namespace) -> int:
 
 def _get(args: argparse.Namespace) -> int:
     def body(r: _Remote) -> int:
-        param = _value(r.call('get_parameters', 'GetParameters', names=[args.name]).values[0])
-        if param.type_.value == 0:
+        kind, value = r.value(
+            r.call('get_parameters', 'GetParameters', names=[args.name]).values[0])
+        if kind not in _TYPE_NAMES:
             print(f'Parameter not set: {args.name}')
             return 1
-        print(f'{param.type_.name.replace("_", " ").title()} value is: {param.value}')
+        print(f'{_TYPE_NAMES[kind]}: {value}')
         return 0
     return _with_remote(args, body)
 
 
 def _set(args: argparse.Namespace) -> int:
-    from worm_common.dds.parameter import Parameter
-    from worm_common.dds.parameter_service import value_to_msg
-    from worm_common.dds.typesupport import message_class
     try:
         value = yaml.safe_load(args.value)
-        param = Parameter(args.name, value=value)
-    except (yaml.YAMLError, TypeError, ValueError) as err:
+    except yaml.YAMLError as err:
         raise WormError(f'cannot use {args.value!r} as a parameter value: {err}') from err
-    msg = message_class('rcl_interfaces/msg/Parameter')(name=args.name,
-                                                        value=value_to_msg(param))
 
     def body(r: _Remote) -> int:
+        try:
+            msg = r.parameter_msg(args.name, value)
+        except (TypeError, ValueError) as err:
+            raise WormError(f'cannot use {args.value!r} as a parameter value: {err}') from err
         result = r.call('set_parameters', 'SetParameters', parameters=[msg]).results[0]
         if result.successful:
             print('Set parameter successful')
@@ -157,7 +183,7 @@ def _dump(args: argparse.Namespace) -> int:
     def body(r: _Remote) -> int:
         names = list(r.call('list_parameters', 'ListParameters').result.names)
         values = r.call('get_parameters', 'GetParameters', names=names).values
-        params = {n: _value(v).value for n, v in zip(names, values, strict=True)}
+        params = {n: r.value(v)[1] for n, v in zip(names, values, strict=True)}
         print(yaml.safe_dump({args.node: {'ros__parameters': params}}, sort_keys=True), end='')
         return 0
     return _with_remote(args, body)

@@ -14,8 +14,9 @@ rusage of the demo and all it waited for, as ``/usr/bin/time`` counts it.
 In the same run, before the stack, a baseline: a raw cyclonedds-python JointState writer and
 reader pair at 50 Hz (IdlStruct types, ``write``, a WaitSet and ``take``), each in its own
 process. ``--load K`` keeps K cores busy with a CPU hog during the stack's run. ``--runtime``
-runs the demo once per runtime and run (``WORM_RUNTIME``: rclpy, dds), in turn, so both stand in
-one table; the default is both where rclpy can run the nodes, else dds. Loopback only, in a
+runs the demo once per runtime and run (``WORM_RUNTIME``: rclpy, dds; ``rclpy/single`` and
+``rclpy/events`` also set ``WORM_EXECUTOR``), in turn, so they stand in one table; the default is
+rclpy and dds where rclpy can run the nodes, else dds. Loopback only, in a
 private domain. Prints a table of figures against the targets of docs/bringup.md.
 """
 
@@ -140,7 +141,7 @@ RCLPY_IMPORTS = 'rclpy.node, sensor_msgs.msg, diagnostic_msgs.msg, worm_msgs.msg
 
 def floor_imports(runtime: str) -> dict[str, str]:
     """FLOOR_IMPORTS of the processes that run on ``runtime``."""
-    if runtime != 'rclpy':
+    if not runtime.startswith('rclpy'):
         return FLOOR_IMPORTS
     return {name: mods.replace('cyclonedds.domain, rosbags.typesys', RCLPY_IMPORTS)
             for name, mods in FLOOR_IMPORTS.items()}
@@ -234,7 +235,9 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
     (g0, w0), (g1, w1) = demo.marks['gait'], demo.marks['stopped']
     cpu = demo.tree.by_name(g0, g1)
     result: dict[str, Any] = {
-        'runtime': env.get('WORM_RUNTIME', ''), 'load': load, 'cycles': cycles,
+        'runtime': env.get('WORM_RUNTIME', '') + (
+            f'/{env["WORM_EXECUTOR"]}' if 'WORM_EXECUTOR' in env else ''),
+        'load': load, 'cycles': cycles,
         'out': str(out / 'demo'),
         'whole': {**whole, 'cores': whole['cpu_s'] / whole['wall_s']},
         'system_up_s': demo.up_s, 'startup_floor': floor,
@@ -260,6 +263,15 @@ def default_runtimes() -> list[str]:
     return ['rclpy', 'dds'] if rclpy_missing() is None else ['dds']
 
 
+def runtime_env(spec: str) -> dict[str, str]:
+    """The environment of a ``--runtime`` entry: rclpy, rclpy/events, rclpy/single or dds."""
+    runtime, _, executor = spec.partition('/')
+    if runtime not in ('rclpy', 'dds') or executor not in ('', 'events', 'single') or (
+            runtime == 'dds' and executor):
+        raise SystemExit(f'--runtime {spec!r}: expected rclpy, rclpy/events, rclpy/single or dds')
+    return {'WORM_RUNTIME': runtime, **({'WORM_EXECUTOR': executor} if executor else {})}
+
+
 def main() -> int:
     """Parse the arguments, run the baseline and the stack, print the table."""
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -269,8 +281,9 @@ def main() -> int:
     p.add_argument('--period', type=float, default=0.25, help='/proc sample period [s]')
     p.add_argument('--baseline-seconds', type=float, default=BASELINE_S)
     p.add_argument('--runtime', default=None,
-                   help='comma-separated runtimes, each run in turn (default: rclpy,dds where '
-                   'rclpy can run the nodes, else dds)')
+                   help='comma-separated runtimes, each run in turn: rclpy (its default '
+                   'executor), rclpy/events, rclpy/single (WORM_EXECUTOR) or dds (default: '
+                   'rclpy,dds where rclpy can run the nodes, else dds)')
     p.add_argument('--json', action='store_true')
     p.add_argument('--raw', nargs=2, metavar=('ROLE', 'SECONDS'), help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -280,8 +293,8 @@ def main() -> int:
     env = _env()
     base = baseline(env, args.baseline_seconds)
     runtimes = args.runtime.split(',') if args.runtime else default_runtimes()
-    runs = [run_stack(args.cycles, args.load, {**env, 'WORM_RUNTIME': runtime}, args.period)
-            for _ in range(args.runs) for runtime in runtimes]
+    runs = [run_stack(args.cycles, args.load, {**env, **runtime_env(spec)}, args.period)
+            for _ in range(args.runs) for spec in runtimes]
     result = {'baseline': base, 'runs': runs, 'nproc': os.cpu_count()}
     if args.json:
         print(json.dumps(result, indent=2))

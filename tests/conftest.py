@@ -41,7 +41,16 @@ def procs(request: pytest.FixtureRequest, ros_env: dict[str, str]):
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The check for processes left running (test_zz_no_process_left.py) runs last."""
+    """
+    A test with ROS processes (it uses ``ros_env``) is a system test; the leftover check last.
+
+    ``./dev test`` runs the system tests a second time on the built-in runtime (``-m system``,
+    ``WORM_RUNTIME=dds``) where the first pass ran them on rclpy; the interop tests pick each
+    side's runtime themselves and run once.
+    """
+    for item in items:
+        if 'ros_env' in getattr(item, 'fixturenames', ()):
+            item.add_marker(pytest.mark.system)
     last = [i for i in items if i.name == 'test_no_process_of_the_suite_is_left_running']
     items[:] = [i for i in items if i not in last] + last
 

@@ -41,9 +41,6 @@ class Target:
     bags: tuple[str, ...] = ()
     #: Files its children write their output to (the demo's launch log): no traceback there.
     logs: tuple[str, ...] = ()
-    #: Extra environment (``worm param`` under rclpy hands over to ``ros2 param``: ours is
-    #: the DDS backend's wait).
-    env: tuple[tuple[str, str], ...] = ()
 
 def _exe(name: str, *args: str) -> Callable[[Path, str], list[str]]:
     path = executable(name)
@@ -58,8 +55,7 @@ TARGETS: dict[str, Target] = {t.name: t for t in (
     Target('record', _exe('record', '--output={tmp}/record', '--all'), bags=('record',)),
     Target('topic echo', _exe('worm', 'topic', 'echo', '/nothing', '--once')),
     Target('topic hz', _exe('worm', 'topic', 'hz', '/nothing')),
-    Target('param get', _exe('worm', 'param', 'get', '/nobody', 'rate', '--timeout', '30'),
-           env=(('WORM_RUNTIME', 'dds'),)),
+    Target('param get', _exe('worm', 'param', 'get', '/nobody', 'rate', '--timeout', '30')),
     Target('bag record', _exe('worm', 'bag', 'record', '-o', '{tmp}/bag', '/nothing'),
            bags=('bag',)),
     Target('demo', _exe('worm', 'demo', '--out', '{tmp}/demo', '--cycles', '1'),
@@ -150,7 +146,7 @@ def run_trial(trial: Trial, domain: int, tmp: Path) -> TrialResult:
     """Run ``trial`` in ROS domain ``domain`` with ``tmp`` as its directory."""
     tmp.mkdir(parents=True, exist_ok=True)
     target = TARGETS[trial.target]
-    env = {**ros_environment(domain, tmp), **dict(target.env)}
+    env = ros_environment(domain, tmp)
     result, procs = TrialResult(trial), []
     link = str(tmp / 'ttyV0')
     try:

@@ -3,8 +3,9 @@ Our DDS backend against real ROS 2 Jazzy (rclpy, rmw_cyclonedds_cpp, ros2 CLI, r
 
 These run where rclpy imports with worm_msgs built: the venv of ./dev with Jazzy's rclpy from PyPI
 (rmw_fastrtps_cpp, so these cross vendors: Fast DDS against the backend's Cyclone DDS), or a
-sourced ROS 2 Jazzy with this workspace built; elsewhere they skip. The DDS-side processes get WORM_RUNTIME=dds and an LD_LIBRARY_PATH without ROS's own
-Cyclone DDS, so each side uses its own library, as on two machines.
+sourced ROS 2 Jazzy with this workspace built; elsewhere they skip. The DDS-side processes get
+WORM_RUNTIME=dds and an LD_LIBRARY_PATH without ROS's own Cyclone DDS, so each side uses its own
+library, as on two machines.
 """
 
 from __future__ import annotations
@@ -23,9 +24,9 @@ from tests.support import ProcessGroup
 from worm_common.typestore import WORM_MSGS
 
 
-pytestmark = pytest.mark.skipif(
+pytestmark = [pytest.mark.interop, pytest.mark.skipif(
     importlib.util.find_spec('rclpy') is None or importlib.util.find_spec('worm_msgs') is None,
-    reason='needs rclpy with worm_msgs built (./dev on Linux x86_64, or a sourced ROS 2 Jazzy)')
+    reason='needs rclpy with worm_msgs built (./dev on Linux x86_64, or a sourced ROS 2 Jazzy)')]
 PEER = Path(__file__).parent / 'nodes' / 'interop_peer.py'
 SAMPLES = {
     'sensor_msgs/msg/JointState': {'name': ['joint_1', 'joint_2'], 'position': [0.5, -0.25],

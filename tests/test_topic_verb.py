@@ -13,7 +13,7 @@ NODES = Path(__file__).parent / 'nodes'
 
 def test_topic_list_shows_a_nodes_topic_with_its_type(procs: ProcessGroup) -> None:
     procs.python('talker', NODES / 'talker.py').wait_for('talker up')
-    lister = procs.worm('list', 'topic', 'list', '-t', '--wait', '1.0')
+    lister = procs.worm('list', 'topic', 'list', '-t')     # the runtime's default wait
     assert lister.wait() == 0
     assert '/joint_states [sensor_msgs/msg/JointState]' in lister.lines
 

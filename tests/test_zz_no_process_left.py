@@ -28,6 +28,7 @@ def test_executables_are_found_in_a_colcon_install_as_ros2_run_finds_them(
     assert executable('fake_exe_for_lookup', 'worm_fake') == str(script)
 
 
+@pytest.mark.system     # the check closes each pass of the system tests (./dev test)
 def test_no_process_of_the_suite_is_left_running(tmp_path_factory: pytest.TempPathFactory
                                                  ) -> None:
     left = left_running(str(tmp_path_factory.getbasetemp()))

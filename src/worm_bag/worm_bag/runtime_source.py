@@ -61,7 +61,7 @@ class RuntimeSource:
         self._ros = ros = _runtime()
         ros.init(args=[])
         self._node = ros.Node(node_name)
-        self._executor = ros.SingleThreadedExecutor()
+        self._executor = ros.node_executor()
         self._executor.add_node(self._node)
         self._subscriptions: list[Any] = []
         self._lock = threading.Lock()
@@ -73,7 +73,8 @@ class RuntimeSource:
 
     def _spin(self) -> None:
         try:
-            self._executor.spin()
+            while not self._closing and self._ros.ok():
+                self._executor.spin_once(timeout_sec=self._ros.WAKE_S)
         except self._ros.ExternalShutdownException:
             pass
         except Exception as err:  # kept for topics(), which raises it in the record loop

@@ -120,9 +120,9 @@ class DemoMonitor(ros.Node):
         return s.reason if s is not None and s.state in (0, 4) and s.reason else ''
 
 
-def spin_until(node: DemoMonitor, done: Callable[[], bool], timeout: float,
+def spin_until(executor: Any, done: Callable[[], bool], timeout: float,
                alive: Callable[[], bool]) -> bool:
-    """Spin ``node`` until ``done()``; False on timeout or when ``alive()`` turns false.
+    """Spin ``executor`` (the monitor's) until ``done()``; False on timeout or ``alive()`` false.
 
     Raises ExternalShutdownException once SIGINT/SIGTERM shut the context down (a stop).
     """
@@ -132,5 +132,5 @@ def spin_until(node: DemoMonitor, done: Callable[[], bool], timeout: float,
             raise ros.ExternalShutdownException()
         if time.monotonic() > end or not alive():
             return False
-        ros.spin_once(node, timeout_sec=0.2)
+        executor.spin_once(timeout_sec=0.2)
     return True

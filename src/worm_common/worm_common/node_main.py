@@ -36,10 +36,14 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
 
 def _run(make_node: Callable[[], Any], refused: tuple[type[BaseException], ...]) -> int:
     node = None
+    executor = None
     code = 0
     try:
         node = make_node()
-        ros.spin(node)
+        executor = ros.node_executor()
+        executor.add_node(node)
+        while ros.ok():
+            executor.spin_once(timeout_sec=ros.WAKE_S)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
     except refused:
@@ -49,6 +53,8 @@ def _run(make_node: Callable[[], Any], refused: tuple[type[BaseException], ...])
             raise
     finally:
         ignore_stop_signals()
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()

@@ -37,10 +37,16 @@ __all__ = [
     'BACKEND', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy', 'ExternalShutdownException',
     'FloatingPointRange', 'GraphWaiter', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
-    'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'init', 'ok',
+    'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'WAKE_S', 'init', 'node_executor',
+    'ok',
     'qos_profile_sensor_data', 'qos_profile_system_default', 'runtime_info', 'select_backend',
     'shutdown', 'spin', 'spin_once', 'spin_until_future_complete', 'try_shutdown',
 ]
+
+#: Longest wait of one ``spin_once`` of a node's executor (``node_executor``). Jazzy's
+#: EventsExecutor (rclpy 7.1.6) runs no timer in a ``spin()`` or in a ``spin_once()`` without a
+#: timeout: it blocks for ever there, deaf to shutdown too. Spin it in slices of this.
+WAKE_S = 0.5
 
 #: Interface packages the nodes need beside rclpy (PyPI's rclpy has neither: ./dev builds them).
 RCLPY_INTERFACES = ('worm_msgs', 'tf2_msgs')
@@ -161,6 +167,10 @@ if TYPE_CHECKING or BACKEND != 'rclpy':
     from worm_common.dds.time import Clock, ClockType, Duration, Time
 
     GraphWaiter = _waiting.GraphWaiter
+
+    def node_executor() -> SingleThreadedExecutor:
+        """The executor a node's ``main`` spins in (the backend has one kind)."""
+        return SingleThreadedExecutor()
 else:
     from rcl_interfaces.msg import (
         FloatingPointRange,
@@ -223,3 +233,19 @@ else:
         sys.unraisablehook = hook
 
     GraphWaiter = _SleepingGraphWaiter
+
+    def node_executor() -> Any:
+        """
+        The executor a node's ``main`` spins in: ``WORM_EXECUTOR`` = events or single.
+
+        events (the default) is rclpy's EventsExecutor (``rclpy.experimental``, in Jazzy's
+        rclpy 7.1): its loop is C++, and it costs a node a fraction of what the Python
+        SingleThreadedExecutor costs at 50 Hz (bench/stack_cpu.py, docs/runtime.md).
+        """
+        choice = os.environ.get('WORM_EXECUTOR', 'events').strip().lower()
+        if choice == 'single':
+            return SingleThreadedExecutor()
+        if choice != 'events':
+            raise RuntimeBackendError(f'WORM_EXECUTOR={choice!r}: expected events or single')
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()

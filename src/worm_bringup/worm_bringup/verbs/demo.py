@@ -73,32 +73,35 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started
     from worm_common import ros
     ros.init(args=[])
     node = DemoMonitor('/worm', _say)
+    executor = ros.node_executor()
+    executor.add_node(node)
     alive = lambda: launch.poll() is None  # noqa: E731
     try:
-        if not spin_until(node, node.system_up, args.timeout, alive):
+        if not spin_until(executor, node.system_up, args.timeout, alive):
             return f'the system did not come up in {args.timeout} s (joint states: {node.counts})'
-        if not spin_until(node, node.recorder_ready, 30.0, alive):
+        if not spin_until(executor, node.recorder_ready, 30.0, alive):
             return 'the recorder never subscribed'
         _say(f'system up in {time.monotonic() - started:.1f} s from the launch: bus on the '
              'virtual LX-16A bus, twin, planner, controller, recorder')
         # A few idle statuses in the bag before the start: the first cycle is measured whole.
         seen = node.statuses_seen()
-        spin_until(node, lambda: node.statuses_seen() >= seen + 3, 5.0, alive)
+        spin_until(executor, lambda: node.statuses_seen() >= seen + 3, 5.0, alive)
         gait = GaitRequest(args.step, args.phase_time, args.cycles)
         node.start(gait)
         _say(f'gait: {gait.cycles} cycles, step {gait.step_length * 100:g} cm, '
              f'{gait.phase_time:g} s per transition')
         budget = 3 * gait.phase_time * gait.cycles * 2 + 30
-        if not spin_until(node, lambda: node.finished(gait) or bool(node.refused()), budget,
+        if not spin_until(executor, lambda: node.finished(gait) or bool(node.refused()), budget,
                           alive):
             return 'the gait did not finish in time'
         if not node.finished(gait):
             return node.refused()
         # Let the bag take the twin's odometry a little past the last cycle's end.
         end = node.status_stamp() + 0.3
-        spin_until(node, lambda: node.odometry_after(end), 5.0, alive)
+        spin_until(executor, lambda: node.odometry_after(end), 5.0, alive)
         return ''
     finally:
+        executor.shutdown()
         node.destroy_node()
         ros.try_shutdown()
 

@@ -8,6 +8,7 @@ other one.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import sys
@@ -21,6 +22,8 @@ __all__ = ['register', 'version_line']
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``worm doctor``."""
     parser = sub.add_parser('doctor', help='the runtime, its version and RMW, and why')
+    parser.add_argument('--json', action='store_true',
+                        help='one JSON object: runtime, version, rmw, executor, chosen_by')
     parser.set_defaults(func=_doctor)
 
 
@@ -42,16 +45,23 @@ def _doctor(args: argparse.Namespace) -> int:
         print(f'runtime: none ({err})')
         return 1
     forced = os.environ.get('WORM_RUNTIME', '').strip().lower()
+    if forced:
+        chosen = f'WORM_RUNTIME={forced}'
+    elif ros.BACKEND == 'rclpy':
+        chosen = ('rclpy and the interfaces import (set WORM_RUNTIME=dds for the built-in '
+                  'runtime)')
+    else:
+        chosen = str(ros.rclpy_missing())
+    executor = (os.environ.get('WORM_EXECUTOR', 'events').strip().lower()
+                if ros.BACKEND == 'rclpy' else 'single (the built-in one)')
+    if args.json:
+        print(json.dumps({**info, 'executor': executor, 'chosen_by': chosen}))
+        return 0
     print(f'runtime: {info["runtime"]} {info["version"]}')
     print(f'rmw: {info["rmw"]}')
+    print(f'executor: {executor}')
     print(f'python: {platform.python_version()} ({sys.executable}) on '
           f'{platform.system()} {platform.machine()}')
-    if forced:
-        print(f'chosen by: WORM_RUNTIME={forced}')
-    elif ros.BACKEND == 'rclpy':
-        print('chosen by: rclpy and the interfaces import (set WORM_RUNTIME=dds for the '
-              'built-in runtime)')
-    else:
-        print(f'chosen by: {ros.rclpy_missing()}')
+    print(f'chosen by: {chosen}')
     print(f'ROS_DOMAIN_ID: {os.environ.get("ROS_DOMAIN_ID", "0 (unset)")}')
     return 0

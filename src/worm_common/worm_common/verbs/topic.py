@@ -20,6 +20,10 @@ import yaml
 from worm_common.errors import InterfaceError, WormError
 
 
+#: Default wait of ``topic list`` on rclpy: Fast DDS (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST,
+#: 2 cores) showed a node that was already running 0 to 2.9 s after the lister started.
+FASTDDS_DISCOVERY_S = 3.0
+
 __all__ = ['register']
 
 
@@ -29,7 +33,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     verbs = parser.add_subparsers(dest='topic_verb', metavar='SUBCOMMAND', required=True)
     p = verbs.add_parser('list', help='topics in the graph')
     p.add_argument('-t', '--show-types', action='store_true', help="print each topic's type")
-    p.add_argument('--wait', type=float, default=0.5, help='seconds to wait for discovery')
+    p.add_argument('--wait', type=float, default=None,
+                   help='seconds to wait for discovery (default: 0.5 on the built-in runtime, '
+                        f'{FASTDDS_DISCOVERY_S:g} on rclpy, whose Fast DDS took up to 2.9 s to '
+                        'show a running node)')
     p.set_defaults(func=_list)
     p = verbs.add_parser('echo', help='print messages of a topic')
     p.add_argument('topic')
@@ -114,7 +121,10 @@ class _Session:
 
 def _list(args: argparse.Namespace) -> int:
     with _Session() as s:
-        s.spin_for(args.wait)
+        wait = args.wait
+        if wait is None:
+            wait = 0.5 if s.ros.BACKEND == 'dds' else FASTDDS_DISCOVERY_S
+        s.spin_for(wait)
         for name, types in s.node.get_topic_names_and_types():
             print(f'{name} [{", ".join(types)}]' if args.show_types else name)
     return 0

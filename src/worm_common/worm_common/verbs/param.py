@@ -57,6 +57,7 @@ class _Remote:
         self._node = node_name
         self._timeout = timeout
         self._clients: dict[str, Any] = {}
+        self._local: Any = None
         if ros.BACKEND == 'rclpy':
             import rclpy
             self._local = rclpy.create_node(
@@ -114,7 +115,8 @@ class _Remote:
         """rcl_interfaces/Parameter ``name`` = ``value``; ValueError/TypeError if it is none."""
         param = self._ros.Parameter(name, value=value)
         if self._ros.BACKEND == 'rclpy':
-            return param.to_parameter_msg()
+            rclpy_param: Any = param    # rclpy.parameter.Parameter (mypy reads the backend's)
+            return rclpy_param.to_parameter_msg()
         from worm_common.dds.parameter_service import value_to_msg
         from worm_common.dds.typesupport import message_class
         return message_class('rcl_interfaces/msg/Parameter')(name=name, value=value_to_msg(param))

@@ -15,6 +15,7 @@ import json
 import os
 from pathlib import Path
 import shutil
+import signal
 import subprocess
 import sys
 
@@ -138,3 +139,56 @@ def test_type_hashes_equal_the_ones_rosidl_generated(type_name: str) -> None:
 def test_tf2_msgs_built_here_has_jazzys_type_hash() -> None:
     # Jazzy's tf2_msgs/msg/TFMessage (geometry2 0.36), as ros2 topic info -v shows it.
     assert _rosidl_type_hash('tf2_msgs/msg/TFMessage').startswith('RIHS01_e369d0f0')
+
+
+@pytest.mark.parametrize(('recorder', 'talker'), [('dds', 'rclpy'), ('rclpy', 'dds')])
+def test_worm_bag_record_keeps_every_message_of_a_node_on_the_other_runtime(
+        procs: ProcessGroup, tmp_path: Path, recorder: str, talker: str) -> None:
+    from rosbags.highlevel import AnyReader
+
+    from worm_common.typestore import typestore
+    env = {'rclpy': {'WORM_RUNTIME': 'rclpy'}, 'dds': _dds_env()}
+    bag = tmp_path / 'run'
+    rec = procs.worm('record', 'bag', 'record', '-o', str(bag), '/joint_states', **env[recorder])
+    rec.wait_for('waiting for: /joint_states')
+    node = procs.python('talker', Path(__file__).parent / 'nodes' / 'talker.py', '--ros-args',
+                        '-p', 'rate:=100.0', **env[talker])
+    rec.wait_for(r'recording /joint_states \[sensor_msgs/msg/JointState\]')
+    rec.wait_for(r'\(/joint_states [1-9]\d{2,}\)')
+    node.signal(signal.SIGINT)
+    total = int(node.wait_for(r'shutting down after (\d+) messages').group(1))
+    assert node.wait() == 0
+    rec.signal(signal.SIGTERM)
+    assert rec.wait(30) == 0
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        seqs = [int(reader.deserialize(raw, conn.msgtype).position[0])
+                for conn, _t, raw in reader.messages()]
+    assert seqs == list(range(seqs[0], seqs[-1] + 1)), 'a message in between is missing'
+    assert seqs[-1] in (total - 1, total) and len(seqs) > 100
+
+
+def _maps(pid: int) -> str:
+    return Path(f'/proc/{pid}/maps').read_text()
+
+
+def test_a_mixed_launch_runs_each_node_on_its_runtime_and_they_talk(
+        procs: ProcessGroup, tmp_path: Path) -> None:
+    from rosbags.highlevel import AnyReader
+
+    from worm_common.typestore import typestore
+    bag = tmp_path / 'bag'
+    launch = procs.worm('launch', 'launch', str(Path(__file__).parent / 'launch' /
+                                                'mixed.launch.yaml'), f'bag:={bag}',
+                        WORM_RUNTIME='rclpy')
+    twin = int(launch.wait_for(r'\[twin-1\]: process started with pid \[(\d+)\]').group(1))
+    rec = int(launch.wait_for(r'\[record-2\]: process started with pid \[(\d+)\]').group(1))
+    launch.wait_for(r'\(/worm/joint_states [1-9]\d{2,}\)', timeout=60)
+    assert 'librmw_fastrtps_cpp' in _maps(twin) and 'libddsc' not in _maps(twin)
+    assert 'libddsc' in _maps(rec) and 'librcl.so' not in _maps(rec)
+    launch.signal(signal.SIGINT)
+    assert launch.wait(30) == 0
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        names = [reader.deserialize(raw, conn.msgtype).name
+                 for conn, _t, raw in reader.messages()]
+    assert len(names) > 100 and names[0] == ['joint_1', 'joint_2', 'joint_3', 'joint_4',
+                                              'joint_5']

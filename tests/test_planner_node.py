@@ -194,12 +194,14 @@ def test_bad_commands_are_refused_and_the_node_keeps_the_last_good_state(procs, 
 
 
 def test_start_up_parameters_alone_run_a_gait(procs, probe) -> None:
-    start_planner(procs, 'start:=true', 'step_length:=0.03', 'phase_time:=0.5', 'cycles:=1',
+    # Three cycles (7.5 s): Fast DDS took up to 2.9 s here to match a new node's endpoints, and
+    # the gait starts with the node.
+    start_planner(procs, 'start:=true', 'step_length:=0.03', 'phase_time:=0.5', 'cycles:=3',
                   'stop_distance:=0.05')
     running = probe.wait('gait/status', lambda r: r['state'] in (S.RUNNING, S.IDLE))
     assert running['state'] == S.RUNNING and running['step_length'] == 0.03
-    assert running['cycles_requested'] == 1
-    probe.status(S.IDLE, cycle=1)
+    assert running['cycles_requested'] == 3
+    probe.status(S.IDLE, cycle=3)
     assert max(abs(x) for r in probe.records('joint_setpoints') for x in r['position']) > 0.5
 
 

@@ -111,3 +111,29 @@ def test_a_failed_write_in_a_callback_ends_the_recording_with_its_error(tmp_path
     with pytest.raises(BagWriteError, match='topic /worm/unknown was not added'):
         run_record(session, threading.Event(), discovery_period=0.01)
     assert src.closed and rec.stats().closed
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize(('out', 'end'), [(io.StringIO, '\n'), (_Terminal, '\r')])
+def test_progress_lines_overwrite_only_on_a_terminal(tmp_path, out, end):
+    src = ScriptedSource()
+    rec = BagRecorder(tmp_path / 'bag').open()
+    session = RecordSession(rec, src, ('/worm/range',))
+    stop = threading.Event()
+    ticks = iter([0.0, 0.0, 2.0, 2.0, 4.0, 4.0])
+
+    def clock() -> float:
+        value = next(ticks, None)
+        if value is None:
+            stop.set()
+            return 4.0
+        return value
+    stream = out()
+    run_record(session, stop, discovery_period=0.0, progress=stream, clock=clock)
+    progress = [chunk for chunk in stream.getvalue().splitlines(keepends=True)
+                if 'msgs' in chunk]
+    assert len(progress) >= 2 and all(c.endswith(end) for c in progress[:-1])

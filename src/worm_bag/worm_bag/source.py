@@ -121,7 +121,9 @@ def run_record(session: RecordSession, stop: threading.Event, *,
             recorder.flush_if_due()
             if progress is not None and clock() - last_progress >= progress_period:
                 last_progress = clock()
-                _say(progress, format_progress(recorder.stats()), end='\r')
+                # Over itself on a terminal; one line each where it is a log (a launch, a pipe).
+                _say(progress, format_progress(recorder.stats()),
+                     end='\r' if progress.isatty() else '\n')
             if wait_for_change is None:
                 stop.wait(discovery_period)
             else:

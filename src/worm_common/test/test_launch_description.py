@@ -217,3 +217,27 @@ def test_args_are_split_as_launch_splits_them_substituted_values_whole() -> None
     node = parse_launch(text, {}).nodes[0]
     assert node.arguments == ('--link', '/tmp/a b', '--name=/tmp/a bx', 'q r')
     assert node.ros_arguments == ('--log-level', '/tmp/a b')
+
+
+def test_node_env_entries_reach_that_nodes_process_only() -> None:
+    from worm_common.launch.runner import plan_processes
+    text = textwrap.dedent('''\
+        launch:
+        - arg: {name: rt, default: dds}
+        - node:
+            pkg: worm_gait
+            exec: planner
+            env:
+            - {name: WORM_RUNTIME, value: $(var rt)}
+        - node: {pkg: worm_control, exec: controller}
+        ''')
+    plan = parse_launch(text, {})
+    assert [n.env for n in plan.nodes] == [(('WORM_RUNTIME', 'dds'),), ()]
+    specs = plan_processes(plan, command=lambda n: ['true'])
+    assert [s.env for s in specs] == [(('WORM_RUNTIME', 'dds'),), ()]
+
+
+def test_node_env_entry_without_a_value_is_refused_by_name() -> None:
+    text = 'launch:\n- node: {pkg: worm_gait, exec: planner, env: [{name: X}]}\n'
+    with pytest.raises(LaunchError, match="Can not find attribute 'value' in Entity 'env'"):
+        parse_launch(text, {})

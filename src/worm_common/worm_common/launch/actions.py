@@ -57,6 +57,8 @@ class NodeAction:
     respawn: bool = False
     respawn_delay: float = 0.0
     shutdown_on_exit: bool = False
+    #: Extra environment of this node's process (launch_ros's ``env`` entries).
+    env: tuple[tuple[str, str], ...] = ()
 
     def node_argv(self) -> list[str]:
         """Arguments after ``worm run <pkg> <exec>``, in launch_ros's order."""

@@ -156,7 +156,7 @@ def _namespace(scope: _Scope, ns: str | None) -> str | None:
 def _node(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
     _check_keys(body, 'node', {'pkg', 'exec', 'name', 'namespace', 'param', 'remap', 'args',
                                'ros_args', 'exec_name', 'output', 'respawn', 'respawn_delay',
-                               'on_exit'})
+                               'on_exit', 'env'})
     pkg = _opt(scope, body, 'pkg', 'node')
     executable = _text(scope, _require(body, 'exec', 'node'), 'node exec')
     if pkg is None:
@@ -182,12 +182,15 @@ def _node(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
         raise LaunchError(f"Attribute on_exit of Entity node expected to be shutdown but got "
                           f"'{on_exit}'")
     respawn = _opt(scope, body, 'respawn', 'node')
+    env = tuple((_text(scope, _require(e, 'name', 'env'), 'env name'),
+                 _text(scope, _require(e, 'value', 'env'), 'env value'))
+                for e in body.get('env') or ())
     state.nodes.append(NodeAction(
         pkg, executable, name, namespace, tuple(params), remaps,
         _command_line(scope, body, 'args'), _command_line(scope, body, 'ros_args'),
         _opt(scope, body, 'exec_name', 'node'), _opt(scope, body, 'output', 'node') or 'screen',
         respawn is not None and _truth(respawn, 'node respawn'),
-        float(_opt(scope, body, 'respawn_delay', 'node') or 0.0), on_exit == 'shutdown'))
+        float(_opt(scope, body, 'respawn_delay', 'node') or 0.0), on_exit == 'shutdown', env))
 
 
 def _command_line(scope: _Scope, body: Mapping[str, Any], key: str) -> tuple[str, ...]:

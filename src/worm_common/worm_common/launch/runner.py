@@ -40,6 +40,8 @@ class ProcessSpec:
     respawn: bool = False
     respawn_delay: float = 0.0
     shutdown_on_exit: bool = False
+    #: Extra environment, over the launcher's.
+    env: tuple[tuple[str, str], ...] = ()
 
 
 def worm_run_command(node: NodeAction) -> list[str]:
@@ -67,7 +69,7 @@ def plan_processes(plan: LaunchPlan,
         kept = tuple(p for p in node.parameters if p not in missing)
         argv = command(replace(node, parameters=kept))
         specs.append(ProcessSpec(label, tuple(argv), node.respawn, node.respawn_delay,
-                                 node.shutdown_on_exit))
+                                 node.shutdown_on_exit, node.env))
     return specs
 
 
@@ -123,7 +125,8 @@ class LaunchRunner:
         try:
             proc = subprocess.Popen(child.spec.argv, stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
-                                    env=self._env, start_new_session=True)
+                                    env={**self._env, **dict(child.spec.env)},
+                                    start_new_session=True)
         except OSError as err:
             self._print(self._err, f'[ERROR] [{child.spec.label}]: cannot start: {err}')
             child.done = True

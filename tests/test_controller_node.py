@@ -138,9 +138,10 @@ def test_stale_measurement_sets_the_flag_and_holds_the_command(procs: ProcessGro
     ctl = start_controller(procs, 'kp:=0.5', 'kd:=0.0', 'stale_timeout:=0.3')
     echo = procs.python('echo', ECHO)
     first = start_pub(procs, 'setpoints', 'joint_setpoints', SETPOINT)
-    # The echo hears the controller before the 0.5 s of measurements (Fast DDS took up to
-    # 2.9 s here to match a new participant).
-    collect(echo, '/diagnostics', 1, lambda r: r['message'].startswith('waiting'))
+    # The echo hears the controller, and the controller has the setpoint, before the 0.5 s of
+    # measurements (Fast DDS took up to 2.9 s here to match a new participant).
+    collect(echo, '/diagnostics', 1,
+            lambda r: r['message'].startswith('waiting: no measurement yet'))
     start_pub(procs, 'states', 'joint_states', [0.0] * 5, 'count:=25')
     fresh, _ = collect(echo, 'controller/state', 1, lambda r: not r['stale'])
     held, line = collect(echo, 'controller/state', 1, lambda r: r['stale'])

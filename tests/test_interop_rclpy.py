@@ -56,9 +56,13 @@ SAMPLES = {
 
 
 def _dds_env() -> dict[str, str]:
-    """Environment for a DDS-backend peer: no ROS libraries, no rclpy on the path."""
-    keep = [p for p in os.environ.get('LD_LIBRARY_PATH', '').split(':') if p and '/ros' not in p
-            and 'ros2' not in p]
+    """Environment for a DDS-backend peer: no folder with ROS's own libddsc on its library path.
+
+    (The PyPI wheels' library folders stay: a peer may hand over to rclpy, as ``worm param``
+    does.)
+    """
+    keep = [p for p in os.environ.get('LD_LIBRARY_PATH', '').split(':')
+            if p and not any(Path(p).glob('libddsc.so*'))]
     return {'WORM_RUNTIME': 'dds', 'LD_LIBRARY_PATH': ':'.join(keep)}
 
 
@@ -192,3 +196,29 @@ def test_a_mixed_launch_runs_each_node_on_its_runtime_and_they_talk(
                  for conn, _t, raw in reader.messages()]
     assert len(names) > 100 and names[0] == ['joint_1', 'joint_2', 'joint_3', 'joint_4',
                                               'joint_5']
+
+
+@pytest.mark.parametrize(('node_runtime', 'verb_runtime', 'vendor'), [
+    ('dds', 'rclpy', 'Cyclone DDS'), ('rclpy', 'dds', 'Fast DDS')])
+def test_worm_param_gets_lists_and_sets_a_node_on_the_other_vendor(
+        procs: ProcessGroup, node_runtime: str, verb_runtime: str, vendor: str) -> None:
+    env = {'rclpy': {'WORM_RUNTIME': 'rclpy'}, 'dds': _dds_env()}
+    ctl = procs.worm('controller', 'run', 'worm_control', 'controller', '--ros-args',
+                     '-r', '__ns:=/worm', **env[node_runtime])
+    ctl.wait_for('controller up')
+    get = procs.worm('get', 'param', 'get', '/worm/controller', 'law', **env[verb_runtime])
+    assert get.wait(60) == 0
+    get.wait_for('String value is: pd')
+    get.wait_for(f'node /worm/controller runs on {vendor}: asking it on the {node_runtime} '
+                 'runtime')
+    listed = procs.worm('list', 'param', 'list', '/worm/controller', **env[verb_runtime])
+    assert listed.wait(60) == 0
+    assert '  law' in listed.lines and '  kp' in listed.lines
+    bad = procs.worm('bad', 'param', 'set', '/worm/controller', 'law', 'foo',
+                     **env[verb_runtime])
+    assert bad.wait(60) == 1
+    bad.wait_for("Setting parameter failed: law 'foo' is not one of")
+    good = procs.worm('good', 'param', 'set', '/worm/controller', 'law', 'pid',
+                      **env[verb_runtime])
+    assert good.wait(60) == 0
+    ctl.wait_for('reconfigured: law')

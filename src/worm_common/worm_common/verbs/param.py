@@ -5,6 +5,13 @@ It runs on the active runtime, so it needs no ``ros2`` command (PyPI's rclpy has
 rclpy its clients are rclpy's and reach any node of the same RMW; on the DDS backend they talk
 rmw_cyclonedds' service layout, so they reach our nodes and ROS 2 nodes on Cyclone DDS. The
 output is ``ros2 param``'s.
+
+Services do not cross DDS vendors (Fast DDS carries a request's id out of band, Cyclone in the
+payload), topics do. So before calling, it reads the vendor of the node's participant from the
+graph (the first two bytes of an endpoint's GID, RTPS's vendor id: 01.0f Fast DDS, 01.10
+Cyclone DDS) and, where it is the other one, runs itself again on the runtime that speaks it
+(``WORM_RUNTIME=dds`` for a node on Cyclone DDS seen from rclpy on Fast DDS, ``rclpy`` the other
+way), saying so on stderr.
 """
 
 from __future__ import annotations
@@ -45,6 +52,19 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         p.add_argument('--timeout', type=float, default=10.0, help='seconds to wait for the node')
 
 
+#: RTPS vendor ids (the first two bytes of a GUID prefix) of the RMWs we meet.
+_VENDOR_OF_RMW = {'rmw_fastrtps_cpp': b'\x01\x0f', 'rmw_cyclonedds_cpp': b'\x01\x10'}
+_VENDOR_NAMES = {b'\x01\x0f': 'Fast DDS', b'\x01\x10': 'Cyclone DDS'}
+
+
+class _OtherVendor(Exception):
+    """The node's participant is of another DDS vendor: run on ``runtime`` instead."""
+
+    def __init__(self, vendor: str, runtime: str) -> None:
+        super().__init__(vendor, runtime)
+        self.vendor, self.runtime = vendor, runtime
+
+
 class _Remote:
     """Parameter-service clients of one remote node, on the active runtime."""
 
@@ -58,6 +78,8 @@ class _Remote:
         self._timeout = timeout
         self._clients: dict[str, Any] = {}
         self._local: Any = None
+        self._graph: Any = None
+        self._checked = False
         if ros.BACKEND == 'rclpy':
             import rclpy
             self._local = rclpy.create_node(
@@ -80,6 +102,35 @@ class _Remote:
             self._clients[service] = client
         return client
 
+    def _own_vendor(self) -> bytes | None:
+        if self._ros.BACKEND == 'dds':
+            return _VENDOR_OF_RMW['rmw_cyclonedds_cpp']
+        return _VENDOR_OF_RMW.get(self._ros.runtime_info()['rmw'])
+
+    def _check_vendor(self, service: str) -> None:
+        """_OtherVendor if the node's participant speaks another vendor's service layout."""
+        graph = self._local if self._ros.BACKEND == 'rclpy' else self._graph_node()
+        # The service's request reader, which wait_for_service has just seen.
+        request_topic = f'rq{self._node}/{service}Request'
+        gids = [bytes(info.endpoint_gid[:2]) for info in
+                graph.get_subscriptions_info_by_topic(request_topic, no_mangle=True)]
+        own = self._own_vendor()
+        if not gids or own is None or gids[0] == own:
+            return
+        vendor = _VENDOR_NAMES.get(gids[0], f'vendor {gids[0].hex(".")}')
+        if gids[0] == _VENDOR_OF_RMW['rmw_cyclonedds_cpp'] and self._ros.BACKEND == 'rclpy':
+            raise _OtherVendor(vendor, 'dds')
+        if gids[0] == _VENDOR_OF_RMW['rmw_fastrtps_cpp'] and self._ros.BACKEND == 'dds':
+            raise _OtherVendor(vendor, 'rclpy')
+        raise WormError(f'node {self._node} runs on {vendor}, whose services this runtime '
+                        'cannot call')
+
+    def _graph_node(self) -> Any:
+        if getattr(self, '_graph', None) is None:
+            self._graph = self._ros.Node(f'worm_param_{os.getpid()}',
+                                         start_parameter_services=False)
+        return self._graph
+
     def call(self, service: str, srv_type: str, **fields: Any) -> Any:
         client = self._client(service, srv_type)
         if not client.service_is_ready():
@@ -89,8 +140,15 @@ class _Remote:
                 raise self._ros.ExternalShutdownException()
             raise WormError(f'node {self._node} not found: no {service} service within '
                             f'{self._timeout} s')
+        if not self._checked:
+            self._checked = True
+            self._check_vendor(service)
         if self._ros.BACKEND != 'rclpy':
-            return client.call(timeout_sec=self._timeout, **fields)
+            try:
+                return client.call(timeout_sec=self._timeout, **fields)
+            except TimeoutError as err:
+                raise WormError(f'node {self._node}: no {service} reply within '
+                                f'{self._timeout} s') from err
         future = client.call_async(client.srv_type.Request(**fields))
         self._ros.spin_until_future_complete(self._local, future, timeout_sec=self._timeout)
         if not future.done():
@@ -124,6 +182,8 @@ class _Remote:
     def close(self) -> None:
         if self._ros.BACKEND == 'rclpy':
             self._local.destroy_node()
+        if self._graph is not None:
+            self._graph.destroy_node()
         self._ros.try_shutdown()
 
 
@@ -137,8 +197,23 @@ def _with_remote(args: argparse.Namespace, body: Any) -> int:
     remote = _Remote(args.node, args.timeout)
     try:
         return int(body(remote))
+    except _OtherVendor as other:
+        hand_over = other
     finally:
         remote.close()
+    return _run_on(hand_over.runtime, hand_over.vendor, args.node)
+
+
+def _run_on(runtime: str, vendor: str, node: str) -> int:
+    """This ``worm param`` command again, on ``runtime``; its exit status."""
+    import subprocess
+    if os.environ.get('WORM_PARAM_HANDED_OVER'):
+        raise WormError(f'node {node} runs on {vendor}, and so does not answer this runtime')
+    print(f'node {node} runs on {vendor}: asking it on the {runtime} runtime',
+          file=sys.stderr)
+    env = dict(os.environ, WORM_RUNTIME=runtime, WORM_PARAM_HANDED_OVER='1')
+    argv = [sys.executable, '-m', 'worm_common.cli', *sys.argv[1:]]
+    return subprocess.run(argv, env=env, check=False).returncode
 
 
 def _list(args: argparse.Namespace) -> int:

@@ -57,9 +57,18 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
         counts = {c.topic: c.msgcount for c in reader.connections}
         twin = [c for c in reader.connections if c.topic == '/worm/twin/joint_states']
         stamps = [t for _, t, _ in reader.messages(connections=twin)]
+        status = [c for c in reader.connections if c.topic == '/worm/gait/status']
+        running = [t for c, t, raw in reader.messages(connections=status)
+                   if reader.deserialize(raw, c.msgtype).state == 1]
+        hardware = [c for c in reader.connections if c.topic == '/worm/joint_states']
+        in_gait = sum(1 for _ in reader.messages(connections=hardware, start=running[0],
+                                                 stop=running[-1]))
     missing = EXPECTED_TOPICS - {t for t, n in counts.items() if n > 0}
     assert not missing, f'topics missing from the bag: {sorted(missing)}'
     # The twin published at its rate: over the whole run, at least 95 % of the samples due.
     twin_rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
     assert twin_rate >= 0.95 * NodeSettings().publish_rate, f'twin at {twin_rate:.1f} Hz'
+    # The recorder had the hardware's joint states from the gait's start (the bus reads 50 Hz).
+    gait_rate = in_gait / ((running[-1] - running[0]) * 1e-9)
+    assert gait_rate >= 0.95 * 50.0, f'joint_states in the bag at {gait_rate:.1f} Hz in the gait'
     assert len(list((out / 'plots').glob('*.png'))) >= 4

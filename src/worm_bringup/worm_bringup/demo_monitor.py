@@ -18,7 +18,14 @@ from worm_common import messages, ros
 from worm_common.stamps import stamp_seconds
 
 
-__all__ = ['DemoMonitor', 'GaitRequest']
+__all__ = ['RECORDER_NODES', 'REPORT_TOPICS', 'DemoMonitor', 'GaitRequest']
+
+#: The topics the demo's report reads from the bag (relative to the monitor's namespace).
+REPORT_TOPICS = ('gait/status', 'twin/odom', 'joint_states', 'twin/joint_states',
+                 'controller/state')
+#: Node name prefixes of the recorders the launch files start: ``worm bag record``'s node
+#: (worm_bag.runtime_source), or rosbag2's where ``ros2`` is there (worm_bag.record_main).
+RECORDER_NODES = ('worm_bag_recorder', 'rosbag2_recorder')
 
 _STATES = {0: 'IDLE', 1: 'RUNNING', 2: 'PAUSED', 3: 'STOPPING', 4: 'HALTED'}
 
@@ -91,10 +98,19 @@ class DemoMonitor(ros.Node):
         """Hardware and twin joint states flow, and the planner reports."""
         return all(n > 3 for n in self.counts.values()) and self.status is not None
 
-    def recorder_ready(self, min_subscribers: int = 2) -> bool:
-        """The recorder (beside us) subscribes to what the report needs."""
-        return all(self.count_subscribers(t) >= min_subscribers
-                   for t in ('gait/status', 'twin/odom', 'joint_states', 'twin/joint_states'))
+    def recorder_ready(self) -> bool:
+        """
+        The recorder (beside us) subscribes to every topic the report reads.
+
+        By the recorder's own subscriptions, not a count: other nodes subscribe to joint_states
+        too, and Fast DDS can take seconds to show the recorder a publisher (the report then
+        missed the gait's first second of hardware joint states in one run of five).
+        """
+        for topic in REPORT_TOPICS:
+            infos = self.get_subscriptions_info_by_topic(self.resolve_topic_name(topic))
+            if not any(i.node_name.startswith(RECORDER_NODES) for i in infos):
+                return False
+        return True
 
     def statuses_seen(self) -> int:
         """gait/status messages received so far."""

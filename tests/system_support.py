@@ -1,4 +1,4 @@
-"""Helpers of the system fault tests: the probe node, scenario launch and process lookup."""
+"""Helpers of the system tests: the probe node, scenario launch, process lookup, a recording."""
 
 from __future__ import annotations
 
@@ -7,10 +7,14 @@ import json
 import os
 from pathlib import Path
 import shlex
+import signal
 import subprocess
 from typing import Any
 
+from rosbags.highlevel import AnyReader
+
 from tests.support import collect, json_records, Proc, ProcessGroup, WORM
+from worm_common.typestore import typestore
 from worm_description.robot import default_robot
 
 
@@ -106,3 +110,33 @@ def emulated_commands(tmp_path: Path, *args: str) -> dict[str, list[str]]:
 
 
 # --- 1. the bus node killed and restarted ------------------------------------------------------
+
+
+def record_a_talker_without_gaps(procs: ProcessGroup, bag: Path, *,
+                                 storage: str = 'mcap', recorder_env: dict[str, str] | None = None,
+                                 talker_env: dict[str, str] | None = None) -> None:
+    """
+    ``worm bag record`` of /joint_states, then a 100 Hz talker that comes late; both stopped.
+
+    Asserts that the bag holds every message from its first on, up to the talker's last, and a
+    few hundred of them.
+    """
+    rec = procs.worm('record', 'bag', 'record', '-o', str(bag), '--storage', storage,
+                     '/joint_states', **(recorder_env or {}))
+    rec.wait_for('waiting for: /joint_states')
+    talker = procs.python('talker', Path(__file__).parent / 'nodes' / 'talker.py', '--ros-args',
+                          '-p', 'rate:=100.0', **(talker_env or {}))
+    rec.wait_for(r'recording /joint_states \[sensor_msgs/msg/JointState\]')
+    rec.wait_for(r'\(/joint_states [1-9]\d{2,}\)')  # a few hundred messages in
+    talker.signal(signal.SIGINT)
+    total = int(talker.wait_for(r'shutting down after (\d+) messages').group(1))
+    assert talker.wait() == 0
+    rec.signal(signal.SIGTERM)
+    assert rec.wait(30) == 0
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        seqs = [int(reader.deserialize(raw, conn.msgtype).position[0])
+                for conn, _t, raw in reader.messages()]
+    assert seqs == list(range(seqs[0], seqs[-1] + 1)), 'a message in between is missing'
+    # The talker counts a message once published; a signal inside its tick may come in between.
+    assert seqs[-1] in (total - 1, total)
+    assert len(seqs) > 100

@@ -22,6 +22,7 @@ import sys
 import pytest
 
 from tests.support import ProcessGroup
+from tests.system_support import record_a_talker_without_gaps
 from worm_common.typestore import WORM_MSGS
 
 
@@ -148,27 +149,9 @@ def test_tf2_msgs_built_here_has_jazzys_type_hash() -> None:
 @pytest.mark.parametrize(('recorder', 'talker'), [('dds', 'rclpy'), ('rclpy', 'dds')])
 def test_worm_bag_record_keeps_every_message_of_a_node_on_the_other_runtime(
         procs: ProcessGroup, tmp_path: Path, recorder: str, talker: str) -> None:
-    from rosbags.highlevel import AnyReader
-
-    from worm_common.typestore import typestore
     env = {'rclpy': {'WORM_RUNTIME': 'rclpy'}, 'dds': _dds_env()}
-    bag = tmp_path / 'run'
-    rec = procs.worm('record', 'bag', 'record', '-o', str(bag), '/joint_states', **env[recorder])
-    rec.wait_for('waiting for: /joint_states')
-    node = procs.python('talker', Path(__file__).parent / 'nodes' / 'talker.py', '--ros-args',
-                        '-p', 'rate:=100.0', **env[talker])
-    rec.wait_for(r'recording /joint_states \[sensor_msgs/msg/JointState\]')
-    rec.wait_for(r'\(/joint_states [1-9]\d{2,}\)')
-    node.signal(signal.SIGINT)
-    total = int(node.wait_for(r'shutting down after (\d+) messages').group(1))
-    assert node.wait() == 0
-    rec.signal(signal.SIGTERM)
-    assert rec.wait(30) == 0
-    with AnyReader([bag], default_typestore=typestore()) as reader:
-        seqs = [int(reader.deserialize(raw, conn.msgtype).position[0])
-                for conn, _t, raw in reader.messages()]
-    assert seqs == list(range(seqs[0], seqs[-1] + 1)), 'a message in between is missing'
-    assert seqs[-1] in (total - 1, total) and len(seqs) > 100
+    record_a_talker_without_gaps(procs, tmp_path / 'run', recorder_env=env[recorder],
+                                 talker_env=env[talker])
 
 
 def _maps(pid: int) -> str:

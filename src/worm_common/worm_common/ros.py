@@ -37,8 +37,8 @@ __all__ = [
     'BACKEND', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy', 'ExternalShutdownException',
     'FloatingPointRange', 'GraphWaiter', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
-    'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'WAKE_S', 'init', 'node_executor',
-    'ok',
+    'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'WAKE_S', 'executor_name', 'init',
+    'node_executor', 'ok',
     'qos_profile_sensor_data', 'qos_profile_system_default', 'runtime_info', 'select_backend',
     'shutdown', 'spin', 'spin_once', 'spin_until_future_complete', 'try_shutdown',
 ]
@@ -168,6 +168,10 @@ if TYPE_CHECKING or BACKEND != 'rclpy':
 
     GraphWaiter = _waiting.GraphWaiter
 
+    def executor_name() -> str:
+        """The kind of executor ``node_executor`` makes (the backend has one)."""
+        return 'single (the built-in one)'
+
     def node_executor() -> SingleThreadedExecutor:
         """The executor a node's ``main`` spins in (the backend has one kind)."""
         return SingleThreadedExecutor()
@@ -234,18 +238,22 @@ else:
 
     GraphWaiter = _SleepingGraphWaiter
 
+    def executor_name() -> str:
+        """``WORM_EXECUTOR``: events (the default) or single; anything else is refused."""
+        choice = os.environ.get('WORM_EXECUTOR', 'events').strip().lower()
+        if choice not in ('events', 'single'):
+            raise RuntimeBackendError(f'WORM_EXECUTOR={choice!r}: expected events or single')
+        return choice
+
     def node_executor() -> Any:
         """
-        The executor a node's ``main`` spins in: ``WORM_EXECUTOR`` = events or single.
+        The executor a node's ``main`` spins in, as ``executor_name()`` says.
 
-        events (the default) is rclpy's EventsExecutor (``rclpy.experimental``, in Jazzy's
-        rclpy 7.1): its loop is C++, and it costs a node a fraction of what the Python
-        SingleThreadedExecutor costs at 50 Hz (bench/stack_cpu.py, docs/runtime.md).
+        events is rclpy's EventsExecutor (``rclpy.experimental``, in Jazzy's rclpy 7.1): its
+        loop is C++, and it costs a node a fraction of what the Python SingleThreadedExecutor
+        costs at 50 Hz (bench/stack_cpu.py, docs/runtime.md).
         """
-        choice = os.environ.get('WORM_EXECUTOR', 'events').strip().lower()
-        if choice == 'single':
+        if executor_name() == 'single':
             return SingleThreadedExecutor()
-        if choice != 'events':
-            raise RuntimeBackendError(f'WORM_EXECUTOR={choice!r}: expected events or single')
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()

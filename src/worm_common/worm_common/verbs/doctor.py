@@ -44,6 +44,11 @@ def _doctor(args: argparse.Namespace) -> int:
     except WormError as err:
         print(f'runtime: none ({err})')
         return 1
+    try:
+        executor = ros.executor_name()
+    except WormError as err:
+        print(f'executor: none ({err})')
+        return 1
     forced = os.environ.get('WORM_RUNTIME', '').strip().lower()
     if forced:
         chosen = f'WORM_RUNTIME={forced}'
@@ -52,8 +57,6 @@ def _doctor(args: argparse.Namespace) -> int:
                   'runtime)')
     else:
         chosen = str(ros.rclpy_missing())
-    executor = (os.environ.get('WORM_EXECUTOR', 'events').strip().lower()
-                if ros.BACKEND == 'rclpy' else 'single (the built-in one)')
     if args.json:
         print(json.dumps({**info, 'executor': executor, 'chosen_by': chosen}))
         return 0

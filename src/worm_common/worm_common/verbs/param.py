@@ -52,9 +52,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         p.add_argument('--timeout', type=float, default=10.0, help='seconds to wait for the node')
 
 
-#: RTPS vendor ids (the first two bytes of a GUID prefix) of the RMWs we meet.
-_VENDOR_OF_RMW = {'rmw_fastrtps_cpp': b'\x01\x0f', 'rmw_cyclonedds_cpp': b'\x01\x10'}
-_VENDOR_NAMES = {b'\x01\x0f': 'Fast DDS', b'\x01\x10': 'Cyclone DDS'}
+#: RTPS vendor ids (the first two bytes of a GUID prefix) of the two vendors we meet.
+_FAST_DDS, _CYCLONE_DDS = b'\x01\x0f', b'\x01\x10'
+_VENDOR_NAMES = {_FAST_DDS: 'Fast DDS', _CYCLONE_DDS: 'Cyclone DDS'}
+_VENDOR_OF_RMW = {'rmw_fastrtps_cpp': _FAST_DDS, 'rmw_cyclonedds_cpp': _CYCLONE_DDS}
+#: The runtime whose default middleware speaks each vendor's service layout.
+_RUNTIME_OF_VENDOR = {_FAST_DDS: 'rclpy', _CYCLONE_DDS: 'dds'}
 
 
 class _OtherVendor(Exception):
@@ -104,7 +107,7 @@ class _Remote:
 
     def _own_vendor(self) -> bytes | None:
         if self._ros.BACKEND == 'dds':
-            return _VENDOR_OF_RMW['rmw_cyclonedds_cpp']
+            return _CYCLONE_DDS
         return _VENDOR_OF_RMW.get(self._ros.runtime_info()['rmw'])
 
     def _check_vendor(self, service: str) -> None:
@@ -118,15 +121,14 @@ class _Remote:
         if not gids or own is None or gids[0] == own:
             return
         vendor = _VENDOR_NAMES.get(gids[0], f'vendor {gids[0].hex(".")}')
-        if gids[0] == _VENDOR_OF_RMW['rmw_cyclonedds_cpp'] and self._ros.BACKEND == 'rclpy':
-            raise _OtherVendor(vendor, 'dds')
-        if gids[0] == _VENDOR_OF_RMW['rmw_fastrtps_cpp'] and self._ros.BACKEND == 'dds':
-            raise _OtherVendor(vendor, 'rclpy')
+        runtime = _RUNTIME_OF_VENDOR.get(gids[0])
+        if runtime is not None and runtime != self._ros.BACKEND:
+            raise _OtherVendor(vendor, runtime)
         raise WormError(f'node {self._node} runs on {vendor}, whose services this runtime '
                         'cannot call')
 
     def _graph_node(self) -> Any:
-        if getattr(self, '_graph', None) is None:
+        if self._graph is None:
             self._graph = self._ros.Node(f'worm_param_{os.getpid()}',
                                          start_parameter_services=False)
         return self._graph

@@ -254,7 +254,7 @@ def print_breakdown(tmp: Path, latency: float, poll: float, cycles: int) -> None
 def _emulator(link: Path, latency: float, poll: float,
               traced: Path | None = None) -> Iterator[int]:
     """The virtual bus with wire timing as ``worm bus emulate`` (or traced) in its own process."""
-    cmd = [sys.executable, '-c', 'import sys; from worm_common.cli import main; sys.exit(main())',
+    cmd = [sys.executable, '-c', 'import sys; from worm_cli.cli import main; sys.exit(main())',
            'bus', 'emulate', '--link', str(link), '--wire-timing', '--latency', str(latency),
            '--poll', str(poll)]
     if traced is not None:  # the traced one writes its log when terminated: wait for it

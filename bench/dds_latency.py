@@ -70,9 +70,9 @@ def _stamp_ns(stamp: Any) -> int:
 def _raw_endpoints(out_topic: str, in_topic: str) -> tuple[Any, Any, Any, WaitSet]:
     from cyclonedds.domain import Domain
 
-    from worm_common.dds.config import cyclone_config, discovery_options
-    from worm_common.dds.qos import QoSProfile, to_cyclone
-    from worm_common.dds.typesupport import message_class
+    from worm_dds.config import cyclone_config, discovery_options
+    from worm_dds.qos import QoSProfile, to_cyclone
+    from worm_dds.typesupport import message_class
     domain_id = int(os.environ['ROS_DOMAIN_ID'])
     Domain(domain_id, cyclone_config(discovery_options()))
     dp = DomainParticipant(domain_id)
@@ -114,13 +114,13 @@ def raw_ping(schedule: list[float]) -> list[tuple[float, float]]:
 
 # Cyclone DDS with pre-serialised bytes: the transport without Python (de)serialisation ------
 def _taken(reader: Any) -> list[Any]:
-    """Up to 64 samples of ``reader`` (a worm_common.dds.private.RawReader); [] on none."""
+    """Up to 64 samples of ``reader`` (a worm_dds.private.RawReader); [] on none."""
     samples = reader.take(_ANY, 64)
     return samples if isinstance(samples, list) else []
 
 
 def bytes_pong() -> None:
-    from worm_common.dds.private import RawReader, RawWriter
+    from worm_dds.private import RawReader, RawWriter
     _dp, writer, reader, waitset = _raw_endpoints('rt/pong', 'rt/ping')
     raw_writer, raw_reader = RawWriter(writer), RawReader(reader)
     print('ready', flush=True)
@@ -134,8 +134,8 @@ def bytes_pong() -> None:
 
 
 def bytes_ping(schedule: list[float]) -> list[tuple[float, float]]:
-    from worm_common.dds.cdr import codec
-    from worm_common.dds.private import RawReader, RawWriter
+    from worm_dds.cdr import codec
+    from worm_dds.private import RawReader, RawWriter
     _dp, writer, reader, waitset = _raw_endpoints('rt/ping', 'rt/pong')
     raw_writer, raw_reader = RawWriter(writer), RawReader(reader)
     _wait_matched(lambda: len(writer.get_matched_subscriptions()) and

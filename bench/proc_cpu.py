@@ -63,9 +63,9 @@ def _name(pid: int) -> str:
     if not args:
         return comm
     head = Path(args[0]).name
-    if head == 'worm_common.verbs.run' and len(args) > 2:
+    if head == 'worm_cli.verbs.run' and len(args) > 2:
         return args[2]
-    if head in ('worm', 'worm_common.cli') and len(args) > 1:
+    if head in ('worm', 'worm_cli.cli') and len(args) > 1:
         return f'worm {args[1]}'
     return head
 

@@ -17,7 +17,7 @@ from rosbags.highlevel import AnyReader
 
 from worm_bag.loop_health import DIAGNOSTICS, simulation_windows, twin_loop
 from worm_bag.reader import read_bag
-from worm_common.typestore import typestore
+from worm_dds.typestore import typestore
 
 
 RUNNING = 1   # worm_msgs/GaitStatus.RUNNING

@@ -60,8 +60,8 @@ def raw_endpoint(role: str, seconds: float) -> None:
     from cyclonedds.sub import DataReader
     from cyclonedds.topic import Topic
 
-    from worm_common.dds.config import cyclone_config, discovery_options
-    from worm_common.dds.typesupport import message_class
+    from worm_dds.config import cyclone_config, discovery_options
+    from worm_dds.typesupport import message_class
     domain_id = int(os.environ['ROS_DOMAIN_ID'])
     Domain(domain_id, cyclone_config(discovery_options()))   # loopback, as our nodes
     dp = DomainParticipant(domain_id)

@@ -22,7 +22,7 @@ RUN pip wheel --no-deps --no-build-isolation --no-cache-dir --wheel-dir /wheels 
         "pybullet==${PYBULLET_VERSION}"
 
 FROM ros:${ROS_DISTRO}-ros-base
-# true: also install cyclonedds (Python), which worm_common's DDS backend, its tests (run by
+# true: also install cyclonedds (Python), which worm_dds (the built-in runtime), its tests (run by
 # colcon test) and `worm topic | param` use. Nodes under rclpy never load it.
 ARG DDS_BACKEND=true
 ARG WORM_UID=1000
@@ -46,6 +46,8 @@ RUN userdel --remove ubuntu 2>/dev/null || true \
 COPY --chown=worm:worm src/worm_msgs/package.xml src/worm_msgs/
 COPY --chown=worm:worm src/worm_description/package.xml src/worm_description/
 COPY --chown=worm:worm src/worm_common/package.xml src/worm_common/
+COPY --chown=worm:worm src/worm_dds/package.xml src/worm_dds/
+COPY --chown=worm:worm src/worm_cli/package.xml src/worm_cli/
 COPY --chown=worm:worm src/worm_gait/package.xml src/worm_gait/
 COPY --chown=worm:worm src/worm_control/package.xml src/worm_control/
 COPY --chown=worm:worm src/worm_driver/package.xml src/worm_driver/

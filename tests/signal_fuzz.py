@@ -94,7 +94,7 @@ def schedule(seed: int, per_target: int, targets: list[str] | None = None) -> li
 def _bag_problem(path: Path) -> str:
     from rosbags.highlevel import AnyReader
 
-    from worm_common.typestore import typestore
+    from worm_dds.typestore import typestore
     try:
         with AnyReader([path], default_typestore=typestore()) as reader:
             for _ in reader.messages():

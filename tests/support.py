@@ -55,8 +55,8 @@ WORM = executable('worm', 'worm_common')
 
 
 def _src_test_module(name: str) -> Any:
-    """A module of src/worm_common/test, loaded by path (that test tree stands alone)."""
-    path = Path(__file__).resolve().parent.parent / 'src' / 'worm_common' / 'test' / f'{name}.py'
+    """A module of src/worm_cli/test, loaded by path (that test tree stands alone)."""
+    path = Path(__file__).resolve().parent.parent / 'src' / 'worm_cli' / 'test' / f'{name}.py'
     spec = importlib.util.spec_from_file_location(f'worm_common_test_{name}', path)
     assert spec is not None and spec.loader is not None, path
     module = importlib.util.module_from_spec(spec)

@@ -14,7 +14,7 @@ from typing import Any
 from rosbags.highlevel import AnyReader
 
 from tests.support import collect, json_records, Proc, ProcessGroup, WORM
-from worm_common.typestore import typestore
+from worm_dds.typestore import typestore
 from worm_description.robot import default_robot
 
 

@@ -1,8 +1,10 @@
 """
-The layers: description ← cores ← runtime/nodes.
+The layers: description ← cores ← node kit ← nodes; the built-in runtime and the CLI beside.
 
 Every pure core imports with rclpy and cyclonedds unavailable, and the cores of gait, control,
-sim and driver import without the runtime (worm_common) at all; the runtime says why it can't.
+sim and driver import without the node kit (worm_common) at all; the node kit imports neither
+cyclonedds nor rosbags, and only the built-in runtime (worm_dds) imports cyclonedds; the runtime
+says why it can't load.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import pytest
 SRC = Path(__file__).resolve().parent.parent / 'src'
 #: Modules allowed to need ROS or DDS: node files, the runtime, and CLI verbs that start it.
 #: (worm_bringup.demo_monitor: the node `worm demo` runs in its own process, no executable.)
-RUNTIME = ('worm_common.dds', 'worm_common.ros', 'worm_common.messages', 'worm_common.node_main',
+RUNTIME = ('worm_dds', 'worm_common.ros', 'worm_common.messages', 'worm_common.node_main',
            'worm_bringup.demo_monitor')
 
 BLOCKER = '''
@@ -34,7 +36,7 @@ sys.meta_path.insert(0, Block())
 
 
 #: Node glue beside the cores: node files, their message/parameter glue, CLI verbs.
-GLUE_SUFFIXES = ('_node', '_msgs', '_params', '_main')
+GLUE_SUFFIXES = ('_node', '_msgs', '_messages', '_params', '_main', 'entry_points')
 #: Packages whose cores build on worm_description alone.
 LAYERED = ('worm_gait', 'worm_control', 'worm_sim', 'worm_driver')
 
@@ -95,7 +97,7 @@ def test_description_depends_on_nothing_of_ours() -> None:
 
 @pytest.mark.parametrize(('forced', 'expected'), [
     ('rclpy', 'WORM_RUNTIME=rclpy but rclpy does not import'),
-    ('dds', 'the DDS backend needs the cyclonedds package'),
+    ('dds', 'the built-in runtime needs cyclonedds'),
     ('zenoh', "WORM_RUNTIME='zenoh': expected rclpy or dds"),
 ])
 def test_forced_runtime_that_cannot_load_fails_with_a_reason(forced: str, expected: str) -> None:
@@ -130,3 +132,71 @@ def test_core_packages_install_without_the_runtime(package: str) -> None:
     assert 'worm_description' in requires
     assert 'worm_common' not in requires and 'cyclonedds' not in requires
     assert keywords['extras_require']['node'] == ['worm_common']
+
+
+#: The node kit, and the other packages that the nodes need installed.
+NODE_DISTRIBUTIONS = ('worm_common', 'worm_description', *LAYERED)
+
+
+def _requires(dist: str) -> set[str]:
+    """The distributions ``dist`` installs, itself included (extras left out), transitively."""
+    from importlib import metadata
+    import re
+    seen: set[str] = set()
+    todo = [dist]
+    while todo:
+        name = re.split(r'[<>=!~;\[ ]', todo.pop(), maxsplit=1)[0].strip().lower()
+        name = name.replace('-', '_')
+        if name in seen:
+            continue
+        seen.add(name)
+        try:
+            requirements = metadata.requires(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        todo += [r for r in requirements if 'extra ==' not in r]
+    return seen
+
+
+@pytest.mark.parametrize('dist', NODE_DISTRIBUTIONS)
+def test_the_nodes_install_without_the_built_in_runtime(dist: str) -> None:
+    installed = _requires(dist)
+    assert dist in installed
+    assert not installed & {'worm_dds', 'worm_cli', 'cyclonedds', 'rosbags'}, sorted(installed)
+
+
+def _node_kit_modules() -> list[str]:
+    package = SRC / 'worm_common' / 'worm_common'
+    return sorted(f'worm_common.{p.stem}' for p in package.glob('*.py') if p.stem != '__init__')
+
+
+def test_the_node_kit_imports_neither_cyclonedds_nor_rosbags() -> None:
+    """Where rclpy runs the nodes, every node-kit module loads without DDS or rosbags."""
+    modules = _node_kit_modules()
+    assert 'worm_common.ros' in modules and len(modules) >= 9
+    blocked = ('cyclonedds', 'rosbags', 'worm_dds', 'worm_cli')
+    if importlib.util.find_spec('rclpy') is None:  # the runtime seam then needs worm_dds
+        modules = [m for m in modules if m not in ('worm_common.ros', 'worm_common.messages',
+                                                    'worm_common.node_main')]
+    code = (BLOCKER.replace("('rclpy', 'cyclonedds')", repr(blocked))
+            + ''.join(f'import {m}\n' for m in modules)
+            + f'print(sorted(m for m in sys.modules if m.split(".")[0] in {blocked!r}))')
+    env = {k: v for k, v in os.environ.items() if k != 'WORM_RUNTIME'}
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120, env=env)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == '[]'
+
+
+def test_only_the_built_in_runtime_imports_cyclonedds() -> None:
+    import ast
+    found = []
+    for path in sorted(SRC.rglob('*.py')):
+        if path.is_relative_to(SRC / 'worm_dds') or '/test/' in str(path):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ''] if isinstance(node, ast.ImportFrom) else [])
+            found += [f'{path.relative_to(SRC)}: {n}' for n in names
+                      if n.split('.')[0] == 'cyclonedds']
+    assert not found, found

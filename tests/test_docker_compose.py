@@ -29,9 +29,9 @@ from tests.container_files import (
     split_commands,
     SRC,
 )
-from worm_common.launch import find_package_prefix, find_package_share, load_launch_file
-from worm_common.launch.actions import LaunchPlan, ParamValueArg
-from worm_common.launch.substitutions import SubstitutionContext
+from worm_cli.launch import find_package_prefix, find_package_share, load_launch_file
+from worm_cli.launch.actions import LaunchPlan, ParamValueArg
+from worm_cli.launch.substitutions import SubstitutionContext
 
 
 def _readme_compose_runs() -> list[tuple[str, list[str]]]:

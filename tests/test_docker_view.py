@@ -15,9 +15,9 @@ import pytest
 import yaml
 
 from tests.container_files import LAUNCH, ROOT
+from worm_cli.launch import find_package_prefix, find_package_share, load_launch_file
+from worm_cli.launch.substitutions import SubstitutionContext
 from worm_common.errors import WormError
-from worm_common.launch import find_package_prefix, find_package_share, load_launch_file
-from worm_common.launch.substitutions import SubstitutionContext
 
 
 def _read_yaml(path: Path) -> Any:

@@ -23,7 +23,7 @@ import pytest
 
 from tests.support import ProcessGroup
 from tests.system_support import record_a_talker_without_gaps
-from worm_common.typestore import WORM_MSGS
+from worm_dds.typestore import WORM_MSGS
 
 
 pytestmark = [pytest.mark.interop, pytest.mark.skipif(
@@ -137,7 +137,7 @@ def _rosidl_type_hash(type_name: str) -> str:
 @pytest.mark.parametrize('type_name', [
     *(f'worm_msgs/msg/{name}' for name in WORM_MSGS), 'tf2_msgs/msg/TFMessage'])
 def test_type_hashes_equal_the_ones_rosidl_generated(type_name: str) -> None:
-    from worm_common.dds.typesupport import type_hash
+    from worm_dds.typesupport import type_hash
     assert type_hash(type_name) == _rosidl_type_hash(type_name)
 
 
@@ -162,7 +162,7 @@ def test_a_mixed_launch_runs_each_node_on_its_runtime_and_they_talk(
         procs: ProcessGroup, tmp_path: Path) -> None:
     from rosbags.highlevel import AnyReader
 
-    from worm_common.typestore import typestore
+    from worm_dds.typestore import typestore
     bag = tmp_path / 'bag'
     launch = procs.worm('launch', 'launch', str(Path(__file__).parent / 'launch' /
                                                 'mixed.launch.yaml'), f'bag:={bag}',

@@ -22,9 +22,9 @@ import pytest
 import yaml
 
 from tests.support import ProcessGroup
-from worm_common.errors import LaunchError
-from worm_common.launch import find_package_prefix, find_package_share, load_launch_file
-from worm_common.launch.substitutions import SubstitutionContext, SUPPORTED
+from worm_cli.errors import LaunchError
+from worm_cli.launch import find_package_prefix, find_package_share, load_launch_file
+from worm_cli.launch.substitutions import SubstitutionContext, SUPPORTED
 
 
 LAUNCH_DIR = Path(__file__).resolve().parent.parent / 'src' / 'worm_bringup' / 'launch'

@@ -12,13 +12,13 @@ HEAVY = ('pybullet', 'matplotlib', 'scipy', 'cyclonedds')
 
 _PROBE = '''
 import contextlib, io, json, sys
-from worm_common.cli import build_parser
+from worm_cli.cli import build_parser
 parser = build_parser()
 verbs = sorted(parser._subparsers._group_actions[0].choices)
 for verb in verbs:
     with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):
         parser.parse_args([verb, '--help'])
-from worm_common import typestore as store
+from worm_dds import typestore as store
 print(json.dumps({'verbs': verbs, 'modules': sorted(sys.modules),
                   'typestore_built': store.typestore.cache_info().currsize > 0}))
 '''

@@ -1,4 +1,4 @@
-"""The packages install with plain pip, and the .msg files travel with worm_common."""
+"""The packages install with plain pip, and the .msg files travel with worm_dds."""
 
 from __future__ import annotations
 
@@ -11,18 +11,17 @@ import zipfile
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_worm_common_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> None:
+def test_worm_dds_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> None:
     result = subprocess.run(
         [sys.executable, '-m', 'pip', 'wheel', '--no-deps', '-q',
-         '-w', str(tmp_path), str(ROOT / 'src' / 'worm_common')],
+         '-w', str(tmp_path), str(ROOT / 'src' / 'worm_dds')],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    wheel = next(tmp_path.glob('worm_common-*.whl'))
+    wheel = next(tmp_path.glob('worm_dds-*.whl'))
     names = zipfile.ZipFile(wheel).namelist()
-    msgs = sorted(Path(n).name for n in names if n.startswith('worm_common/interfaces/'))
+    msgs = sorted(Path(n).name for n in names if n.startswith('worm_dds/interfaces/'))
     expected = sorted(p.name for p in (ROOT / 'src' / 'worm_msgs' / 'msg').glob('*.msg'))
     assert msgs == expected
-    assert any(n.endswith('entry_points.txt') for n in names)
 
 
 def test_every_python_package_declares_its_ament_index_marker() -> None:

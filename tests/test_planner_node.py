@@ -222,7 +222,7 @@ def test_sim_time_drives_the_stamps_and_the_trajectory(procs, probe) -> None:
 
 
 def test_params_file_has_the_node_defaults() -> None:
-    from worm_common.paramfile import load_params_file
+    from worm_dds.paramfile import load_params_file
     from worm_gait.planner_node import PlannerNodeConfig
     values = load_params_file(CONFIG, '/worm/planner')
     defaults = PlannerNodeConfig()

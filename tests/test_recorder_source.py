@@ -19,7 +19,7 @@ SCRIPT = '''
 from worm_bag.errors import BagError
 from worm_bag.runtime_source import RuntimeSource
 from worm_common import messages, ros
-from worm_common.dds.context import get_default_context
+from worm_dds.context import get_default_context
 
 source = RuntimeSource('recorder')
 node = ros.Node('talker')
@@ -65,15 +65,19 @@ def test_a_failed_subscription_thread_stops_the_recording_with_its_reason(
     assert proc.wait() == 0, proc.output
 
 
+#: What worm_bag may take from the built-in runtime: the message definitions, not its DDS.
+DEFINITIONS = ('worm_dds.typestore',)
+
+
 def test_no_worm_bag_module_imports_dds() -> None:
-    dds = ('cyclonedds', 'worm_common.dds', 'rclpy')
     found = []
     for path in sorted((ROOT / 'src' / 'worm_bag' / 'worm_bag').rglob('*.py')):
         for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import)
                      else [node.module or ''] if isinstance(node, ast.ImportFrom) else [])
-            found += [f'{path.name}: {n}' for n in names if n.split('.')[0] in dds
-                      or n.startswith('worm_common.dds')]
+            found += [f'{path.name}: {n}' for n in names
+                      if n.split('.')[0] in ('cyclonedds', 'rclpy')
+                      or (n.split('.')[0] == 'worm_dds' and n not in DEFINITIONS)]
     assert not found, found
 
 
@@ -88,8 +92,9 @@ for info in pkgutil.walk_packages(worm_bag.__path__, 'worm_bag.'):
         importlib.import_module(info.name)
     except Exception as err:
         failed[info.name] = repr(err)
-loaded = sorted(m for m in sys.modules
-                if m == 'worm_common.ros' or m.startswith('worm_common.dds'))
+definitions = ('worm_dds.typestore', 'worm_dds.errors')
+loaded = sorted(m for m in sys.modules if m == 'worm_common.ros'
+                or m.startswith('worm_dds.') and m not in definitions)
 from worm_common.errors import RuntimeBackendError
 from worm_bag.runtime_source import RuntimeSource
 try:
@@ -109,4 +114,4 @@ def test_every_worm_bag_module_imports_with_cyclonedds_and_rclpy_blocked() -> No
     assert found['failed'] == {}
     assert found['runtime_loaded'] == []
     # Only making a source loads the runtime, and it says what is missing.
-    assert 'the DDS backend needs the cyclonedds package' in found['made']
+    assert 'the built-in runtime needs cyclonedds' in found['made']

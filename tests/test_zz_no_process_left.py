@@ -4,7 +4,7 @@ The suite cleans up after itself: no process it started is still running at its 
 Every process a system test starts carries ``WORM_TEST_TMP`` (tests/support.py) under this
 run's base temporary directory, and so do their children (a ``ros2`` daemon included). This
 test runs last (tests/conftest.py orders it so) and looks for any such process in /proc, with
-the lookup of src/worm_common/test/test_zz_no_process_left.py (colcon test runs that one alone).
+the lookup of src/worm_cli/test/test_zz_no_process_left.py (colcon test runs that one alone).
 Executables are found as ``ros2 run`` finds them (tests/support.executable).
 """
 

@@ -26,7 +26,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'record = worm_bag.record_main:main',
+            'record = worm_bag.entry_points:record',
         ],
         'worm.verbs': [
             'bag = worm_bag.verbs.bag:register',

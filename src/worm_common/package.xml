@@ -3,14 +3,11 @@
 <package format="3">
   <name>worm_common</name>
   <version>0.1.0</version>
-  <description>Shared runtime of the worm robot: node runtime (rclpy or a ROS 2-compatible Cyclone DDS backend), message classes, robot parameters and the worm command.</description>
+  <description>The node kit of the worm robot: the runtime seam (rclpy, or the built-in one where rclpy is missing), message classes, parameters, diagnostics and start-up.</description>
   <maintainer email="worm-robot@users.noreply.github.com">Worm robot developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>worm_description</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -1,33 +1,9 @@
-"""Setup for worm_common: colcon (ament_python) and plain pip alike.
-
-The worm_msgs .msg files are the one source of the custom messages. A build copies them into this
-package's data (``worm_common/interfaces/worm_msgs/msg``) so that the DDS backend finds them under
-a plain, non-editable pip install; an editable install reads them from ``src/worm_msgs``.
-"""
-
-from glob import glob
-import os
-import shutil
+"""Setup for worm_common (the node kit): colcon (ament_python) and plain pip alike."""
 
 from setuptools import find_packages, setup
-from setuptools.command.build_py import build_py
 
 
 package_name = 'worm_common'
-here = os.path.dirname(os.path.abspath(__file__))
-msg_source = os.path.join(here, '..', 'worm_msgs', 'msg')
-
-
-class BuildWithInterfaces(build_py):
-    """build_py that also copies the worm_msgs .msg files into the built package."""
-
-    def run(self) -> None:
-        """Build the package, then add the interface definitions."""
-        super().run()
-        target = os.path.join(self.build_lib, package_name, 'interfaces', 'worm_msgs', 'msg')
-        os.makedirs(target, exist_ok=True)
-        for path in sorted(glob(os.path.join(msg_source, '*.msg'))):
-            shutil.copy(path, target)
 
 
 setup(
@@ -39,31 +15,14 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     package_data={package_name: ['py.typed']},
-    cmdclass={'build_py': BuildWithInterfaces},
-    install_requires=[
-        'worm_description',
-        'cyclonedds>=11.0.1,<12',
-        'rosbags>=0.11,<0.12',
-        'numpy>=1.26,<3',
-        'pyyaml>=6,<7',
-    ],
-    extras_require={'test': ['pytest', 'hypothesis']},
+    # The runtime is rclpy (a ROS 2 install, or PyPI's wheels) or, where it is missing, the
+    # built-in one: extra dds (worm_dds, which brings cyclonedds).
+    install_requires=['worm_description'],
+    extras_require={'dds': ['worm_dds'], 'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',
-    description='Node runtime, message classes, robot parameters and the worm command.',
+    description='The node kit: the runtime seam, message classes, parameters, diagnostics.',
     license='Apache-2.0',
     python_requires='>=3.10',
-    entry_points={
-        'console_scripts': [
-            'worm = worm_common.cli:main',
-        ],
-        'worm.verbs': [
-            'run = worm_common.verbs.run:register',
-            'topic = worm_common.verbs.topic:register',
-            'launch = worm_common.verbs.launch:register',
-            'param = worm_common.verbs.param:register',
-            'doctor = worm_common.verbs.doctor:register',
-        ],
-    },
 )

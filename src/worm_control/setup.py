@@ -37,7 +37,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'controller = worm_control.controller_node:main',
+            'controller = worm_control.entry_points:controller',
         ],
         'worm.verbs': [
             'control = worm_control.verbs.control:register',

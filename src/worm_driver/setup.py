@@ -36,8 +36,8 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'bus = worm_driver.bus_node:main',
-            'virtual_bus = worm_driver.virtual.cli:main',
+            'bus = worm_driver.entry_points:bus',
+            'virtual_bus = worm_driver.entry_points:virtual_bus',
         ],
         'worm.verbs': [
             'bus = worm_driver.verbs.bus:register',

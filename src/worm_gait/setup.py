@@ -37,7 +37,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'planner = worm_gait.planner_node:main',
+            'planner = worm_gait.entry_points:planner',
         ],
         'worm.verbs': [
             'gait = worm_gait.verbs.gait:register',

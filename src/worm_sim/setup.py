@@ -38,7 +38,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'twin = worm_sim.twin_node:main',
+            'twin = worm_sim.entry_points:twin',
         ],
         'worm.verbs': [
             'sim = worm_sim.verbs.sim:register',

@@ -8,7 +8,7 @@ import json
 import sys
 
 from worm_common import messages, ros
-from worm_common.msgdict import from_dict, to_dict
+from worm_dds.msgdict import from_dict, to_dict
 
 
 def main() -> None:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from worm_common.typestore import typestore
+from worm_dds.typestore import typestore
 
 
 JOINTS = tuple(f'joint_{i}' for i in range(1, 6))

@@ -25,7 +25,7 @@ from worm_bag.errors import (
     NotEnoughDataError,
 )
 from worm_bag.verbs import bag as bag_verb
-from worm_common.typestore import typestore
+from worm_dds.typestore import typestore
 from worm_description.robot import default_robot, RAD_PER_UNIT
 from worm_gait.cycle import plan_cycle
 from worm_sim.config import TwinConfig

@@ -11,7 +11,7 @@ from worm_bag.errors import BagClosedError, BagTopicError, BagWriteError
 from worm_bag.qos import DEFAULT_QOS, QosProfile, SENSOR_DATA_QOS
 from worm_bag.recorder import BagRecorder, format_progress
 from worm_bag.samples import PUBLISHED_TYPES, random_cdr
-from worm_common.typestore import typestore
+from worm_dds.typestore import typestore
 
 
 STORAGES = ['mcap', 'sqlite3']

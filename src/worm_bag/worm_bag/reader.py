@@ -19,7 +19,7 @@ from rosbags.rosbag2 import ReaderError
 
 from worm_bag.errors import BagReadError, MessageTypeError, MissingTopicError
 from worm_common.stamps import stamp_seconds
-from worm_common.typestore import typestore
+from worm_dds.typestore import typestore
 
 
 __all__ = ['BagData', 'ControllerSeries', 'GaitSeries', 'JointSeries', 'OdomSeries', 'read_bag']

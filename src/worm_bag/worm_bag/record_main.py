@@ -15,8 +15,6 @@ import shutil
 import sys
 from typing import Sequence
 
-from worm_common.rosargs import remove_ros_args
-
 
 __all__ = ['main', 'ros2_bag_argv']
 
@@ -41,12 +39,13 @@ def ros2_bag_argv(args: argparse.Namespace) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Record with rosbag2 under ROS, else with worm_bag."""
-    args = _parser().parse_args(remove_ros_args(list(sys.argv[1:] if argv is None else argv)))
     from worm_common import ros
+    given = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(ros.remove_ros_args(['record', *given])[1:])
     if ros.BACKEND == 'rclpy' and shutil.which('ros2'):
         command = ros2_bag_argv(args)
         os.execvp(command[0], command)
-    from worm_common.cli import main as worm_main
+    from worm_cli.cli import main as worm_main
     worm_argv = ['bag', 'record', '-s', args.storage]
     if args.output:
         worm_argv += ['-o', args.output]

@@ -30,7 +30,8 @@ from worm_bag.errors import BagClosedError, BagTopicError, BagWriteError
 from worm_bag.qos import QosProfile
 from worm_bag.storage import DurableWriter, STORAGES
 from worm_common.errors import InterfaceError
-from worm_common.typestore import normalize_type_name, typestore
+from worm_common.type_names import normalize_type_name
+from worm_dds.typestore import typestore
 
 
 __all__ = ['BagRecorder', 'RecorderStats', 'format_progress']

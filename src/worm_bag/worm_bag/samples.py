@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from rosbags.typesys.store import Typestore
 
-from worm_common.typestore import typestore, WORM_MSGS
+from worm_dds.typestore import typestore, WORM_MSGS
 
 
 __all__ = ['PUBLISHED_TYPES', 'random_message', 'random_cdr']

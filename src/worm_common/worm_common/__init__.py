@@ -1,5 +1,7 @@
-"""Shared by every worm package: node runtime, message classes, robot parameters, CLI."""
+"""
+worm_common: the node kit every worm node imports, and nothing else.
 
-# First of all: a signal while our executables import their modules ends them without a
-# traceback (worm_common.startup).
-from worm_common import startup as _startup  # noqa: F401
+``ros`` (rclpy, or the built-in runtime where rclpy is missing), ``messages``, ``parameters``,
+``diagnostics``, ``refusals``, ``stamps``, ``node_main`` and ``startup``. Importing it has no
+side effect: the start-up signal guard runs from each executable's entry point.
+"""

@@ -12,7 +12,7 @@ import importlib
 from typing import Any
 
 from worm_common import ros
-from worm_common.typestore import normalize_type_name
+from worm_common.type_names import normalize_type_name
 
 
 __all__ = ['CLASSES', 'diagnostic_level', 'get']
@@ -53,7 +53,7 @@ def get(type_name: str) -> Any:
     if ros.BACKEND == 'rclpy':
         pkg, kind, base = name.split('/')
         return getattr(importlib.import_module(f'{pkg}.{kind}'), base)
-    from worm_common.dds.typesupport import message_class
+    from worm_dds.typesupport import message_class
     return message_class(name)
 
 

@@ -39,7 +39,8 @@ __all__ = [
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
     'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'WAKE_S', 'executor_name', 'init',
     'node_executor', 'ok',
-    'qos_profile_sensor_data', 'qos_profile_system_default', 'runtime_info', 'select_backend',
+    'qos_profile_sensor_data', 'qos_profile_system_default', 'remove_ros_args', 'runtime_info',
+    'select_backend',
     'shutdown', 'spin', 'spin_once', 'spin_until_future_complete', 'try_shutdown',
 ]
 
@@ -80,13 +81,24 @@ def select_backend(env: dict[str, str] | None = None) -> str:
                 f'WORM_RUNTIME=rclpy but {why}; run ./dev setup (Linux x86_64, CPython '
                 '3.10-3.13) or source a ROS 2 Jazzy installation, or unset WORM_RUNTIME to '
                 'use the built-in DDS backend')
-    try:
-        importlib.import_module('cyclonedds')
-    except ImportError as err:
-        raise RuntimeBackendError(
-            f'the DDS backend needs the cyclonedds package ({err}); install it with '
-            "pip install 'cyclonedds>=11.0.1,<12' or use rclpy") from err
+    for module, install in (('worm_dds', 'the worm_dds package (pip install -e src/worm_dds)'),
+                            ('cyclonedds', "pip install 'cyclonedds>=11.0.1,<12'")):
+        try:
+            importlib.import_module(module)
+        except ImportError as err:
+            raise RuntimeBackendError(
+                f'the built-in runtime needs {module} ({err}); install {install}, or use '
+                'rclpy') from err
     return 'dds'
+
+
+def remove_ros_args(args: Sequence[str]) -> list[str]:
+    """``args`` without its ROS arguments (``--ros-args`` ... ``--``), as rclpy's utility does."""
+    if BACKEND == 'rclpy':
+        from rclpy.utilities import remove_ros_args as rclpy_remove_ros_args
+        return list(rclpy_remove_ros_args(list(args)))
+    from worm_dds.rosargs import remove_ros_args as dds_remove_ros_args
+    return dds_remove_ros_args(args)
 
 
 def runtime_info() -> dict[str, str]:
@@ -136,7 +148,26 @@ GraphWaiter: Any
 
 # mypy reads the DDS backend's branch: it has rclpy's API, typed (rclpy ships no stubs).
 if TYPE_CHECKING or BACKEND != 'rclpy':
-    from worm_common.dds import (
+    from worm_dds import waiting as _waiting
+    from worm_dds.executor import ExternalShutdownException, SingleThreadedExecutor
+    from worm_dds.node import Node
+    from worm_dds.parameter import (
+        FloatingPointRange,
+        IntegerRange,
+        Parameter,
+        ParameterDescriptor,
+        ParameterType,
+        SetParametersResult,
+    )
+    from worm_dds.qos import (
+        DurabilityPolicy,
+        HistoryPolicy,
+        qos_profile_sensor_data,
+        qos_profile_system_default,
+        QoSProfile,
+        ReliabilityPolicy,
+    )
+    from worm_dds.rclpy_api import (
         init,
         ok,
         shutdown,
@@ -145,26 +176,7 @@ if TYPE_CHECKING or BACKEND != 'rclpy':
         spin_until_future_complete,
         try_shutdown,
     )
-    from worm_common.dds import waiting as _waiting
-    from worm_common.dds.executor import ExternalShutdownException, SingleThreadedExecutor
-    from worm_common.dds.node import Node
-    from worm_common.dds.parameter import (
-        FloatingPointRange,
-        IntegerRange,
-        Parameter,
-        ParameterDescriptor,
-        ParameterType,
-        SetParametersResult,
-    )
-    from worm_common.dds.qos import (
-        DurabilityPolicy,
-        HistoryPolicy,
-        qos_profile_sensor_data,
-        qos_profile_system_default,
-        QoSProfile,
-        ReliabilityPolicy,
-    )
-    from worm_common.dds.time import Clock, ClockType, Duration, Time
+    from worm_dds.time import Clock, ClockType, Duration, Time
 
     GraphWaiter = _waiting.GraphWaiter
 

@@ -6,27 +6,23 @@ SIGINT) that lands while the modules of a node are still being imported prints a
 executables leave SIGINT at its default action instead until ``ros.init()`` (or the ``worm``
 command, once its verbs are loaded) installs the real handlers: a signal at start-up ends the
 process at once, by that signal, as SIGTERM does (exit status 128 + signal in a shell), with
-nothing to clean up yet. Importing this module from a library (a test, a script) changes nothing.
+nothing to clean up yet.
+
+Each executable does so from its entry point: a console script is ``guarded('module:function')``
+(each package's ``entry_points`` module), which guards first and imports the node's modules
+after. Importing this module, or any other, changes no signal handler.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-import os
+from collections.abc import Callable
+import importlib
 import signal
-import sys
 import threading
 
 
-__all__ = ['EXECUTABLES', 'MODULES', 'guard_startup', 'guard_if_executable',
-           'ignore_stop_signals', 'restore_keyboard_interrupt', 'startup_guarded']
-
-#: The console scripts of the worm packages (their ``setup.py`` entry points).
-EXECUTABLES = frozenset({'worm', 'bus', 'virtual_bus', 'twin', 'planner', 'controller',
-                         'record'})
-
-#: Our modules run as ``python -m`` (the launcher and its per-node runner).
-MODULES = frozenset({'worm_common.cli', 'worm_common.verbs.run'})
+__all__ = ['guard_startup', 'guarded', 'ignore_stop_signals', 'restore_keyboard_interrupt',
+           'startup_guarded']
 
 _guarded = False
 
@@ -47,12 +43,24 @@ def guard_startup(already: bool = False) -> None:
         _guarded = True
 
 
-def guard_if_executable(argv0: str, orig_argv: Sequence[str] = ()) -> None:
-    """``guard_startup()`` if ``argv0`` names one of our executables, or ``-m`` one of ours."""
-    pairs = zip(orig_argv, orig_argv[1:], strict=False)
-    as_module = any(a == '-m' and b in MODULES for a, b in pairs)
-    if os.path.basename(argv0) in EXECUTABLES or as_module:
+def guarded(target: str) -> Callable[[], int]:
+    """
+    A console script's ``main``: ``guard_startup()``, then import ``module:function`` and run it.
+
+    ``function`` takes no arguments (it reads ``sys.argv``) and returns the exit status.
+    """
+    module, _, attr = target.partition(':')
+    if not module or not attr:
+        raise ValueError(f'guarded({target!r}): expected module:function')
+
+    def main() -> int:
         guard_startup()
+        entry: Callable[[], int | None] = getattr(importlib.import_module(module), attr)
+        return int(entry() or 0)
+
+    main.__qualname__ = main.__name__ = attr
+    main.__doc__ = f'{target}, with SIGINT at its default until the node installs its handlers.'
+    return main
 
 
 def startup_guarded() -> bool:
@@ -71,6 +79,3 @@ def ignore_stop_signals() -> None:
     """Ignore SIGINT and SIGTERM from now on (the process is stopping; main thread only)."""
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, signal.SIG_IGN)
-
-
-guard_if_executable((getattr(sys, 'argv', None) or [''])[0], getattr(sys, 'orig_argv', ()))

@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from worm_common.cli import main
+from worm_cli.cli import main
 from worm_control.dynamics import ChainParameters, JointModel
 from worm_control.errors import ConfigError
 from worm_control.experiment import CompareConfig, run_compare

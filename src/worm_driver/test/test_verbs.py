@@ -9,7 +9,7 @@ import time
 import pytest
 import yaml
 
-from worm_common.cli import main
+from worm_cli.cli import main
 from worm_driver.errors import EmulatorError
 from worm_driver.verbs.bus import parse_ids
 from worm_driver.virtual import Faults
@@ -135,7 +135,7 @@ def test_emulate_prints_the_path_and_unplugs_on_signals(tmp_path):
     link = tmp_path / 'bus'
     env = dict(os.environ, PYTHONUNBUFFERED='1')
     proc = subprocess.Popen(
-        [sys.executable, '-c', 'import sys; from worm_common.cli import main; sys.exit(main())',
+        [sys.executable, '-c', 'import sys; from worm_cli.cli import main; sys.exit(main())',
          'bus', 'emulate', '--link', str(link), '--ids', '1,2'],
         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env)
     try:

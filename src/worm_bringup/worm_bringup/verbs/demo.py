@@ -43,7 +43,7 @@ def _say(text: str) -> None:
 
 
 def _launch(args: argparse.Namespace, out: Path, env: dict[str, str]) -> subprocess.Popen[bytes]:
-    argv = [sys.executable, '-m', 'worm_common.cli', 'launch', 'worm_bringup',
+    argv = [sys.executable, '-m', 'worm_cli', 'launch', 'worm_bringup',
             'emulated.launch.yaml', f'port:={out / "ttyV0"}',
             'record:=true', f'bag:={out / "bag"}', f'gui:={str(args.gui).lower()}',
             f'law:={args.law}', f'surface:={args.surface}']

@@ -14,7 +14,6 @@ from collections.abc import Sequence
 import signal
 import sys
 
-from worm_common.rosargs import remove_ros_args
 from worm_common.startup import ignore_stop_signals
 from worm_description.errors import WormError
 from worm_driver.verbs.bus import register
@@ -26,6 +25,7 @@ __all__ = ['main']
 def main(argv: Sequence[str] | None = None) -> int:
     """Serve a virtual bus until SIGINT/SIGTERM; the exit code."""
     args = list(sys.argv[1:] if argv is None else argv)
+    from worm_common.ros import remove_ros_args  # the runtime's own rules
     args = remove_ros_args(['virtual_bus', *args])[1:]
     parser = argparse.ArgumentParser(prog='virtual_bus', add_help=False)
     register(parser.add_subparsers(dest='verb'))

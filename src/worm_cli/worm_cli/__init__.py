@@ -1,0 +1,1 @@
+"""worm_cli: the ``worm`` command, its verbs (run, topic, param, launch, doctor) and launcher."""

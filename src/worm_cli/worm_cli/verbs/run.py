@@ -1,0 +1,127 @@
+"""
+``worm run <package> <executable> [args…]``: start a node's executable, like ``ros2 run``.
+
+The executable is a ``console_scripts`` entry point of the package's distribution (its name
+normalised, so ``worm_driver`` and ``worm-driver`` both work), else an executable file
+``<prefix>/lib/<package>/<executable>`` (colcon's layout). The process is replaced with
+``os.execv`` so signals reach the node directly; everything after the executable,
+``--ros-args`` included, is passed through untouched.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from importlib import metadata
+import os
+from pathlib import Path
+import sys
+
+from worm_cli.errors import LaunchError
+from worm_cli.launch.packages import ament_prefixes
+
+
+__all__ = ['register', 'main', 'Executable', 'find_executable', 'exec_command']
+
+
+@dataclass(frozen=True)
+class Executable:
+    """A found executable: an entry point ``module:attr`` or a file path."""
+
+    name: str
+    entry_point: str | None = None
+    path: Path | None = None
+
+
+def _distribution(package: str) -> metadata.Distribution | None:
+    for name in dict.fromkeys((package, package.replace('_', '-'), package.replace('-', '_'))):
+        try:
+            return metadata.distribution(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return None
+
+
+def _lib_dirs(package: str) -> list[Path]:
+    prefixes = [*ament_prefixes(package), Path(sys.prefix)]
+    return [p / 'lib' / package for p in prefixes if (p / 'lib' / package).is_dir()]
+
+
+def find_executable(package: str, executable: str) -> Executable:
+    """Find ``executable`` of ``package``; raise LaunchError naming what is available."""
+    dist = _distribution(package)
+    scripts = {ep.name: ep.value for ep in dist.entry_points
+               if ep.group == 'console_scripts'} if dist is not None else {}
+    if executable in scripts:
+        return Executable(executable, entry_point=scripts[executable])
+    files: dict[str, Path] = {}
+    for lib in _lib_dirs(package):
+        for path in sorted(lib.iterdir()):
+            if path.is_file() and os.access(path, os.X_OK):
+                files.setdefault(path.name, path)
+    if executable in files:
+        return Executable(executable, path=files[executable])
+    if dist is None and not files:
+        raise LaunchError(f"package '{package}' not found")
+    available = ', '.join(sorted({*scripts, *files})) or 'none'
+    raise LaunchError(f"no executable '{executable}' in package '{package}'; "
+                      f'available: {available}')
+
+
+def exec_command(found: Executable, args: list[str]) -> list[str]:
+    """Command line running ``found`` with ``args`` (``python -c …`` for an entry point)."""
+    if found.path is not None:
+        return [str(found.path), *args]
+    assert found.entry_point is not None
+    module, _, attr = found.entry_point.partition(':')
+    attr = attr.split('[')[0].strip()
+    # The start-up guard first: a signal while the node's modules import ends it quietly.
+    code = ('import signal; signal.signal(signal.SIGINT, signal.SIG_DFL); '
+            'from worm_common.startup import guard_startup; guard_startup(already=True); '
+            'import functools, sys; from importlib import import_module; '
+            f'func = functools.reduce(getattr, {attr.split(".")!r}, '
+            f'import_module({module.strip()!r})); '
+            f'sys.argv[0] = {found.name!r}; sys.exit(func())')
+    return [sys.executable, '-c', code, *args]
+
+
+def _run(args: argparse.Namespace) -> int:
+    found = find_executable(args.package, args.executable)
+    argv = exec_command(found, [*args.argv, *getattr(args, 'extra', [])])
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execv(argv[0], argv)
+    return 0  # not reached
+
+
+_HELP = 'run an executable of a package (like ros2 run)'
+_DESCRIPTION = ('Run an executable of a package; the arguments after it, --ros-args included, '
+                'go to the executable unchanged.')
+
+
+def _add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('package', help='package (distribution) name')
+    parser.add_argument('executable', help='console script or lib/<package> executable')
+    parser.add_argument('argv', nargs=argparse.REMAINDER, help='arguments for the executable')
+    parser.set_defaults(func=_run, accepts_extra=True)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``run`` verb."""
+    _add_arguments(subparsers.add_parser('run', help=_HELP, description=_DESCRIPTION))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m worm_cli.verbs.run``: ``worm run`` without loading the other verbs."""
+    parser = argparse.ArgumentParser(prog='worm run', description=_DESCRIPTION)
+    _add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return _run(args)
+    except LaunchError as err:
+        print(f'worm run: error: {err}', file=sys.stderr)
+        return 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

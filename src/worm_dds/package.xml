@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>worm_dds</name>
+  <version>0.1.0</version>
+  <description>A ROS 2 Jazzy compatible node runtime over Cyclone DDS with rclpy's API, for machines without rclpy; and the message definitions the bag tools use.</description>
+  <maintainer email="worm-robot@users.noreply.github.com">Worm robot developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>worm_common</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

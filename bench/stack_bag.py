@@ -15,7 +15,7 @@ from typing import Any
 
 from rosbags.highlevel import AnyReader
 
-from worm_bag.loop_health import DIAGNOSTICS, simulation_windows, twin_loop
+from worm_analysis.loop_health import DIAGNOSTICS, simulation_windows, twin_loop
 from worm_bag.reader import read_bag
 from worm_dds.typestore import typestore
 

@@ -53,6 +53,7 @@ COPY --chown=worm:worm src/worm_control/package.xml src/worm_control/
 COPY --chown=worm:worm src/worm_driver/package.xml src/worm_driver/
 COPY --chown=worm:worm src/worm_sim/package.xml src/worm_sim/
 COPY --chown=worm:worm src/worm_bag/package.xml src/worm_bag/
+COPY --chown=worm:worm src/worm_analysis/package.xml src/worm_analysis/
 COPY --chown=worm:worm src/worm_bringup/package.xml src/worm_bringup/
 # hadolint ignore=DL3008
 RUN apt-get update \

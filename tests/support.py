@@ -8,6 +8,7 @@ for such records (by topic and predicate) as the process prints them.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from importlib import metadata
 import importlib.util
 import json
 import os
@@ -30,6 +31,24 @@ EVERY = 0.05
 #: How many of the last lines a failed wait shows.
 TAIL = 20
 Record = dict[str, Any]
+
+
+def install_closure(dist: str) -> set[str]:
+    """The distributions ``dist`` installs, itself included (extras left out), transitively."""
+    seen: set[str] = set()
+    todo = [dist]
+    while todo:
+        name = re.split(r'[<>=!~;\[ ]', todo.pop(), maxsplit=1)[0].strip().lower()
+        name = name.replace('-', '_')
+        if name in seen:
+            continue
+        seen.add(name)
+        try:
+            requirements = metadata.requires(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        todo += [r for r in requirements if 'extra ==' not in r]
+    return seen
 
 
 def executable(name: str, package: str | None = None) -> str:

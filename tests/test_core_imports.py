@@ -17,6 +17,8 @@ import sys
 
 import pytest
 
+from tests.support import install_closure
+
 
 SRC = Path(__file__).resolve().parent.parent / 'src'
 #: Modules allowed to need ROS or DDS: node files, the runtime, and CLI verbs that start it.
@@ -138,29 +140,9 @@ def test_core_packages_install_without_the_runtime(package: str) -> None:
 NODE_DISTRIBUTIONS = ('worm_common', 'worm_description', *LAYERED)
 
 
-def _requires(dist: str) -> set[str]:
-    """The distributions ``dist`` installs, itself included (extras left out), transitively."""
-    from importlib import metadata
-    import re
-    seen: set[str] = set()
-    todo = [dist]
-    while todo:
-        name = re.split(r'[<>=!~;\[ ]', todo.pop(), maxsplit=1)[0].strip().lower()
-        name = name.replace('-', '_')
-        if name in seen:
-            continue
-        seen.add(name)
-        try:
-            requirements = metadata.requires(name) or []
-        except metadata.PackageNotFoundError:
-            continue
-        todo += [r for r in requirements if 'extra ==' not in r]
-    return seen
-
-
 @pytest.mark.parametrize('dist', NODE_DISTRIBUTIONS)
 def test_the_nodes_install_without_the_built_in_runtime(dist: str) -> None:
-    installed = _requires(dist)
+    installed = install_closure(dist)
     assert dist in installed
     assert not installed & {'worm_dds', 'worm_cli', 'cyclonedds', 'rosbags'}, sorted(installed)
 

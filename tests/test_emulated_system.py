@@ -9,7 +9,7 @@ from pathlib import Path
 from rosbags.highlevel import AnyReader
 
 from tests.support import ProcessGroup
-from worm_bag.loop_health import DIAGNOSTICS, MIN_REAL_TIME_FACTOR, twin_loop
+from worm_analysis.loop_health import DIAGNOSTICS, MIN_REAL_TIME_FACTOR, twin_loop
 from worm_bag.reader import read_bag
 from worm_dds.typestore import typestore
 from worm_sim.twin_params import NodeSettings

@@ -9,7 +9,7 @@ from pathlib import Path
 import subprocess
 import sys
 
-from tests.support import ProcessGroup
+from tests.support import install_closure, ProcessGroup
 
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -115,3 +115,27 @@ def test_every_worm_bag_module_imports_with_cyclonedds_and_rclpy_blocked() -> No
     assert found['runtime_loaded'] == []
     # Only making a source loads the runtime, and it says what is missing.
     assert 'the built-in runtime needs cyclonedds' in found['made']
+
+
+#: What the analysis of runs needs and a robot computer that only records does not.
+ANALYSIS_ONLY = ('pybullet', 'scipy', 'matplotlib')
+
+
+def test_recording_installs_no_pybullet_scipy_or_matplotlib() -> None:
+    installed = install_closure('worm_bag')
+    assert {'worm_bag', 'rosbags', 'worm_common'} <= installed
+    assert not installed & {*ANALYSIS_ONLY, 'worm_sim', 'worm_analysis'}, sorted(installed)
+
+
+def test_every_worm_bag_module_and_record_imports_without_the_analysis_libraries() -> None:
+    code = ('import importlib, pkgutil, sys\n'
+            + ''.join(f'sys.modules[{m!r}] = None\n' for m in ANALYSIS_ONLY)
+            + 'import worm_bag\n'
+            'for info in pkgutil.walk_packages(worm_bag.__path__, "worm_bag."):\n'
+            '    importlib.import_module(info.name)\n'
+            'import worm_cli.cli\n'
+            'worm_cli.cli.build_parser().parse_args(["bag", "record", "--all"])\n'
+            'print("ok")')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.stdout.strip() == 'ok', out.stderr

@@ -3,18 +3,17 @@
 <package format="3">
   <name>worm_bag</name>
   <version>0.1.0</version>
-  <description>Recording of rosbag2 bags without ROS and comparison of hardware and twin runs of the worm robot.</description>
+  <description>rosbag2 bags without ROS: the recorder (worm bag record, ros2 run worm_bag record) and a reader.</description>
   <maintainer email="worm-robot@users.noreply.github.com">Worm robot developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>worm_common</exec_depend>
-  <exec_depend>worm_sim</exec_depend>
+  <exec_depend>worm_dds</exec_depend>
+  <exec_depend>worm_cli</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 
-  <test_depend>worm_gait</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 

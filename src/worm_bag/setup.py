@@ -15,13 +15,15 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     package_data={package_name: ['py.typed']},
-    install_requires=['worm_common', 'worm_sim', 'numpy>=1.26,<3', 'matplotlib>=3.6,<4',
-                      'scipy>=1.10', 'rosbags>=0.11,<0.12'],
+    # Recording on a robot computer: rosbags and the runtime; no pybullet, scipy or matplotlib
+    # (the analysis of runs is worm_analysis).
+    install_requires=['worm_common', 'worm_dds', 'worm_cli', 'numpy>=1.26,<3', 'pyyaml>=6,<7',
+                      'rosbags>=0.11,<0.12'],
     extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',
     maintainer_email='worm-robot@users.noreply.github.com',
-    description='Bag recording without ROS and comparison of hardware and twin runs.',
+    description='rosbag2 bags without ROS: record them, read them.',
     license='Apache-2.0',
     python_requires='>=3.10',
     entry_points={

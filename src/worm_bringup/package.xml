@@ -13,6 +13,8 @@
   <exec_depend>worm_gait</exec_depend>
   <exec_depend>worm_control</exec_depend>
   <exec_depend>worm_bag</exec_depend>
+  <exec_depend>worm_analysis</exec_depend>
+  <exec_depend>worm_cli</exec_depend>
   <exec_depend>worm_msgs</exec_depend>
   <exec_depend>launch_yaml</exec_depend>
   <exec_depend>launch_ros</exec_depend>

@@ -26,7 +26,7 @@ setup(
     ],
     package_data={package_name: ['py.typed']},
     install_requires=['worm_common', 'worm_driver', 'worm_sim', 'worm_gait', 'worm_control',
-                      'worm_bag'],
+                      'worm_bag', 'worm_analysis', 'worm_cli'],
     extras_require={'test': ['pytest', 'hypothesis']},
     zip_safe=True,
     maintainer='Worm robot developers',

@@ -1,10 +1,10 @@
-"""Typed errors of worm_bag."""
+"""Typed errors of worm_bag: writing and reading bags."""
 
 from worm_description.errors import WormError
 
 
 __all__ = ['BagError', 'BagWriteError', 'BagClosedError', 'BagTopicError', 'BagReadError',
-           'MissingTopicError', 'MessageTypeError', 'JointMismatchError', 'NotEnoughDataError']
+           'MissingTopicError', 'MessageTypeError']
 
 
 class BagError(WormError):
@@ -40,11 +40,3 @@ class MissingTopicError(BagError, KeyError):
 
 class MessageTypeError(BagError, TypeError):
     """A topic holds another message type than the comparison needs."""
-
-
-class JointMismatchError(BagError, ValueError):
-    """Two joint-state streams name different joints."""
-
-
-class NotEnoughDataError(BagError, ValueError):
-    """Too few samples or no time overlap to compute a metric."""

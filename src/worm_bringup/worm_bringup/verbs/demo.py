@@ -107,9 +107,9 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started
 
 
 def _report(out: Path, runtime: dict[str, str]) -> dict[str, Any]:
-    from worm_bag.analysis import build_report, CompareOptions
-    from worm_bag.plots import write_plots
-    from worm_bag.report import to_dict, to_markdown
+    from worm_analysis.analysis import build_report, CompareOptions
+    from worm_analysis.plots import write_plots
+    from worm_analysis.report import to_dict, to_markdown
     # In the emulated scenario the twin estimates the odometry the robot cannot measure.
     options = CompareOptions(odom='/worm/twin/odom')
     report = build_report(str(out / 'bag'), None, options)

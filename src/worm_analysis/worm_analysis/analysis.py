@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from worm_bag.compare import compare_joints, controller_metrics, displacement_per_cycle
-from worm_bag.errors import NotEnoughDataError
-from worm_bag.loop_health import DIAGNOSTICS, twin_loop
+from worm_analysis.compare import compare_joints, controller_metrics, displacement_per_cycle
+from worm_analysis.errors import NotEnoughDataError
+from worm_analysis.loop_health import DIAGNOSTICS, twin_loop
+from worm_analysis.report import Report
 from worm_bag.reader import (
     controller_series,
     CONTROLLER_STATE,
@@ -17,7 +18,6 @@ from worm_bag.reader import (
     ODOMETRY,
     read_bag,
 )
-from worm_bag.report import Report
 
 
 __all__ = ['CompareOptions', 'build_report']

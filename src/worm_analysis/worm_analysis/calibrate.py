@@ -20,9 +20,9 @@ import time
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
-from worm_bag.calibrate_data import CalibrationData
-from worm_bag.calibrate_sim import Replay, replay, ReplaySettings, TwinParams
-from worm_bag.compare import estimate_lag, LagEstimate
+from worm_analysis.calibrate_data import CalibrationData
+from worm_analysis.calibrate_sim import Replay, replay, ReplaySettings, TwinParams
+from worm_analysis.compare import estimate_lag, LagEstimate
 from worm_description.robot import default_robot
 from worm_sim.config import TwinConfig
 from worm_sim.scene import ground_mu

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from worm_bag.errors import JointMismatchError, NotEnoughDataError
+from worm_analysis.errors import JointMismatchError, NotEnoughDataError
 from worm_bag.reader import ControllerSeries, GaitSeries, JointSeries, OdomSeries
 
 

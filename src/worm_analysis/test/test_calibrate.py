@@ -14,16 +14,12 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 import yaml
 
-from worm_bag.calibrate import calibrate, FitOptions
-from worm_bag.calibrate_data import load_calibration_data, WindowOptions
-from worm_bag.calibrate_report import params_yaml, to_markdown
-from worm_bag.calibrate_sim import ReplaySettings
-from worm_bag.errors import (
-    BagReadError,
-    JointMismatchError,
-    MissingTopicError,
-    NotEnoughDataError,
-)
+from worm_analysis.calibrate import calibrate, FitOptions
+from worm_analysis.calibrate_data import load_calibration_data, WindowOptions
+from worm_analysis.calibrate_report import params_yaml, to_markdown
+from worm_analysis.calibrate_sim import ReplaySettings
+from worm_analysis.errors import JointMismatchError, NotEnoughDataError
+from worm_bag.errors import BagReadError, MissingTopicError
 from worm_bag.verbs import bag as bag_verb
 from worm_dds.typestore import typestore
 from worm_description.robot import default_robot, RAD_PER_UNIT

@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from worm_bag.errors import JointMismatchError, MessageTypeError, NotEnoughDataError
+from worm_analysis.errors import JointMismatchError, NotEnoughDataError
+from worm_bag.errors import MessageTypeError
 from worm_bag.reader import (
     _by_name,
     BagData,

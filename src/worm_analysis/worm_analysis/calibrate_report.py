@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from worm_bag.calibrate import CalibrationResult, Divergence
+from worm_analysis.calibrate import CalibrationResult, Divergence
 
 
 __all__ = ['params_yaml', 'to_markdown', 'twin_parameters', 'write_params']

@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from worm_bag.compare import ControllerMetrics, Displacement, JointComparison
-from worm_bag.loop_health import TwinLoop
+from worm_analysis.compare import ControllerMetrics, Displacement, JointComparison
+from worm_analysis.loop_health import TwinLoop
 
 
 __all__ = ['Report', 'to_dict', 'to_markdown']

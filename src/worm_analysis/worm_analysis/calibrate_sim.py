@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from worm_bag.calibrate_data import CalibrationData
+from worm_analysis.calibrate_data import CalibrationData
 from worm_sim.config import TwinConfig
 from worm_sim.twin import TwinCore
 from worm_sim.world import PhysicsConfig

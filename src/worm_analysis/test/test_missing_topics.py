@@ -1,13 +1,10 @@
 """Asking a bag for topics it does not have, and `worm bag record` into an existing directory."""
 
-import argparse
-
 import pytest
 
-from worm_bag.analysis import build_report, CompareOptions
-from worm_bag.calibrate_data import load_calibration_data, WindowOptions
-from worm_bag.errors import BagWriteError, MissingTopicError
-from worm_bag.verbs import bag as bag_verb
+from worm_analysis.analysis import build_report, CompareOptions
+from worm_analysis.calibrate_data import load_calibration_data, WindowOptions
+from worm_bag.errors import MissingTopicError
 
 
 def test_compare_with_none_of_the_asked_topics_lists_what_the_bag_has(synthetic_bag):
@@ -24,19 +21,3 @@ def test_calibrate_with_none_of_the_asked_topics_lists_what_the_bag_has(syntheti
     with pytest.raises(MissingTopicError, match=r'/hw/joint_commands is not in bag .*it has: '
                                                 r'.*/worm/odom \[nav_msgs'):
         load_calibration_data(str(synthetic_bag()), window)
-
-
-def _cli(argv):
-    parser = argparse.ArgumentParser()
-    bag_verb.register(parser.add_subparsers())
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-def test_record_refuses_an_existing_directory_before_any_dds_setup(tmp_path, monkeypatch):
-    made = []
-    monkeypatch.setattr(bag_verb, 'find_source_factory', lambda: made.append)
-    (tmp_path / 'bag').mkdir()
-    with pytest.raises(BagWriteError, match=r'cannot create bag .*bag'):
-        _cli(['bag', 'record', '-o', str(tmp_path / 'bag'), '/worm/joint_states'])
-    assert made == []  # the source (the DDS participant) was never made

@@ -5,16 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from worm_bag.analysis import build_report, CompareOptions
-from worm_bag.compare import estimate_lag
-from worm_bag.errors import (
-    BagReadError,
-    JointMismatchError,
-    MessageTypeError,
-    MissingTopicError,
-    NotEnoughDataError,
-)
-from worm_bag.report import to_dict, to_markdown
+from worm_analysis.analysis import build_report, CompareOptions
+from worm_analysis.compare import estimate_lag
+from worm_analysis.errors import JointMismatchError, NotEnoughDataError
+from worm_analysis.report import to_dict, to_markdown
+from worm_bag.errors import BagReadError, MessageTypeError, MissingTopicError
 from worm_bag.verbs import bag as bag_verb
 
 
@@ -99,7 +94,7 @@ def test_mismatched_joint_names_are_named(synthetic_bag, planted):
 
 
 def test_streams_without_time_overlap_are_refused(synthetic_bag, tmp_path):
-    from worm_bag.compare import compare_joints
+    from worm_analysis.compare import compare_joints
     from worm_bag.reader import JointSeries
 
     names = ('j',)

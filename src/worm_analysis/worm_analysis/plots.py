@@ -21,8 +21,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
 
-from worm_bag.compare import ControllerMetrics, Displacement, JointComparison
-from worm_bag.report import Report
+from worm_analysis.compare import ControllerMetrics, Displacement, JointComparison
+from worm_analysis.report import Report
 
 
 if TYPE_CHECKING:

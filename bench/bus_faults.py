@@ -26,7 +26,7 @@ import sys
 import tempfile
 import time
 
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.driver import BusDriver
 
 
@@ -49,7 +49,7 @@ def emulator(link: Path, fault: str) -> Iterator[None]:
 
 def run(link: Path, seconds: float) -> dict[str, float]:
     """The core's read cycles for ``seconds``: rates of messages, complete ones, sweeps."""
-    driver = BusDriver(DriverConfig(port=str(link)), logger=logging.getLogger('bench'))
+    driver = BusDriver(BusConfig(port=str(link)), logger=logging.getLogger('bench'))
     period = 1.0 / driver.config.read_rate
     messages = complete = sweeps = 0
     try:

@@ -37,9 +37,9 @@ import tty
 
 import serial
 
-from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.protocol import BROADCAST_ID, Command, wire_time
 from worm_driver.servo import move_start_all, Servo
+from worm_driver.transport import Bus, BusSettings, EchoMode
 from worm_driver.virtual import VirtualBus
 
 
@@ -78,13 +78,13 @@ def recovery(link: Path, trials: int) -> list[float]:
     """Seconds from replug to the bus node core's first complete joint state (50 Hz updates)."""
     import logging
 
-    from worm_driver.config import DriverConfig
+    from worm_driver.config import BusConfig
     from worm_driver.driver import BusDriver
 
     logging.disable(logging.CRITICAL)
     times: list[float] = []
     with VirtualBus(link, IDS) as vbus:
-        driver = BusDriver(DriverConfig(port=str(link)))
+        driver = BusDriver(BusConfig(port=str(link)))
 
         def complete_sample() -> None:
             while True:

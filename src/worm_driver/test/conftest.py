@@ -10,9 +10,9 @@ import time
 import pytest
 import serial
 
-from worm_driver.bus import Bus, BusSettings, EchoMode
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.driver import BusDriver, JointStateSample
+from worm_driver.transport import Bus, BusSettings, EchoMode
 from worm_driver.virtual import VirtualBus
 
 
@@ -54,7 +54,7 @@ def rig(make_vbus) -> Iterator[Callable[..., tuple[BusDriver, VirtualBus]]]:
     def make(vbus_kwargs: dict | None = None, **config: object) -> tuple[BusDriver, VirtualBus]:
         vbus = make_vbus(**(vbus_kwargs or {}))
         kwargs = {'port': str(vbus.link), 'timeout': 0.02, 'retries': 1, **config}
-        driver = BusDriver(DriverConfig(**kwargs))
+        driver = BusDriver(BusConfig(**kwargs))
         drivers.append(driver)
         return driver, vbus
     yield make

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from worm_driver.bus_params import config_from, PARAMETERS, reconfigure, RUNTIME
-from worm_driver.config import DriverConfig, FIXED_WHILE_RUNNING, SafeAction
+from worm_driver.config import BusConfig, FIXED_WHILE_RUNNING, SafeAction
 from worm_driver.errors import DriverConfigError
 
 
@@ -14,7 +14,7 @@ def _values() -> dict[str, object]:
 
 
 def test_parameter_defaults_build_the_default_config() -> None:
-    assert config_from(_values()) == DriverConfig()
+    assert config_from(_values()) == BusConfig()
     assert RUNTIME <= {p.name for p in PARAMETERS}
     assert {p.name for p in PARAMETERS if p.read_only} == FIXED_WHILE_RUNNING
     assert all(p.description and not p.dynamic for p in PARAMETERS)
@@ -30,7 +30,7 @@ def test_config_from_names_a_bad_value() -> None:
 
 
 def test_reconfigure_accepts_every_field_but_the_joint_set() -> None:
-    config = DriverConfig()
+    config = BusConfig()
     new = reconfigure(config, {'on_timeout': 'unload', 'watchdog_timeout': 1.0})
     assert (new.on_timeout, new.watchdog_timeout) == (SafeAction.UNLOAD, 1.0)
     moved = reconfigure(config, {'port': '/dev/ttyUSB1', 'retries': 1, 'homes': [500] * 5})

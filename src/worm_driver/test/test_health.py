@@ -3,12 +3,12 @@ import re
 
 import pytest
 
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.errors import DriverConfigError
 from worm_driver.health import bus_health, BusStatus, Level, servo_health, ServoStatus
 
 
-LIMITS = DriverConfig().health_limits()
+LIMITS = BusConfig().health_limits()
 FRESH = ServoStatus(1, 'joint_1', position=500, temperature=30.0, voltage=7.4, loaded=True,
                     last_reply=10.0, last_telemetry=10.0)
 
@@ -65,11 +65,11 @@ def test_the_watchdog_warning_names_the_action_applied(action):
 ])
 def test_driver_config_refuses_bad_parameters_naming_them(kwargs, match):
     with pytest.raises(DriverConfigError, match=match):
-        DriverConfig(**kwargs)
+        BusConfig(**kwargs)
 
 
 def test_driver_config_from_parameters_refuses_unknown_names_and_takes_lists():
-    cfg = DriverConfig.from_parameters({'homes': [500, 500, 500, 500, 500], 'echo': 'off'})
+    cfg = BusConfig.from_parameters({'homes': [500, 500, 500, 500, 500], 'echo': 'off'})
     assert cfg.homes == (500,) * 5 and cfg.mapping().to_units('joint_1', 0.0) == 500
     with pytest.raises(DriverConfigError, match='unknown bus parameter.*: speed'):
-        DriverConfig.from_parameters({'speed': 1})
+        BusConfig.from_parameters({'speed': 1})

@@ -65,7 +65,7 @@ def test_the_joint_set_cannot_change_and_nothing_else_is_applied_with_it(rig):
                                                r'joint set cannot change'):
         driver.reconfigure(replace(old, ids=(1, 2, 3, 4, 6), watchdog_timeout=3.0))
     assert driver.config is old
-    with pytest.raises(DriverConfigError, match='needs a DriverConfig'):
+    with pytest.raises(DriverConfigError, match='needs a BusConfig'):
         driver.reconfigure({'watchdog_timeout': 3.0})  # type: ignore[arg-type]
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from worm_common.refusals import RefusalLog
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.counter_window import CounterWindow, Counts
 from worm_driver.health import bus_health, BusStatus, Level, ServoStatus
 from worm_driver.moves import first_move_ms, plan_moves
@@ -75,7 +75,7 @@ def test_unnamed_joints_keep_a_held_target_or_hold_their_measured_position():
 
 
 def test_a_first_move_takes_as_long_as_the_speed_limit_needs():
-    config = DriverConfig(first_move_speed=1.0, move_time_ms=100)
+    config = BusConfig(first_move_speed=1.0, move_time_ms=100)
     assert first_move_ms(config, {1: 510}, {1: 500}) == 100        # 10 units: the floor
     assert first_move_ms(config, {1: 739}, {1: 500}) == 1002       # 239 units ~ 1.0 rad
     assert first_move_ms(config, {1: 739}, {1: None}) == 4189      # unknown: 1000 units

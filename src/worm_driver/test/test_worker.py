@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import replace
 import logging
 import threading
 
 import pytest
 
-from worm_driver.driver import BusDriver, DriverState, JointStateSample
+from worm_driver.driver import DriverState, JointStateSample
+from worm_driver.health import Health, HealthLimits, ServoStatus
+from worm_driver.mapping import JointMapping
 from worm_driver.virtual import VirtualBus
 from worm_driver.worker import BusWorker, QUEUE_DEPTH, rate_of
 
@@ -35,12 +37,15 @@ class Recorder:
             raise self.fail
         self.joint_states.append(sample)
 
-    def publish_servo_states(self, driver: BusDriver) -> None:
-        assert len(driver.statuses()) == 5
+    def publish_servo_states(self, statuses: tuple[ServoStatus, ...], mapping: JointMapping,
+                             limits: HealthLimits) -> None:
+        assert tuple(s.servo_id for s in statuses) == mapping.ids == (1, 2, 3, 4, 5)
         self.servo_states += 1
 
-    def publish_diagnostics(self, driver: BusDriver, values: dict[str, str]) -> None:
-        self.diagnostics.append((driver.diagnostics()[0].message, values))
+    def publish_diagnostics(self, healths: Sequence[Health], port: str, ids: Sequence[int],
+                            values: dict[str, str]) -> None:
+        assert len(healths) == len(ids) + 1
+        self.diagnostics.append((healths[0].message, values))
 
     def refuse(self, reason: str) -> None:
         self.refused.append(reason)

@@ -1,1 +1,1 @@
-"""LX-16A bus servo driver: protocol, bus, virtual bus and the bus node."""
+"""LX-16A bus servo driver: protocol, transport, virtual bus, bus-node core and bus node."""

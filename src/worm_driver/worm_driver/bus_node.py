@@ -2,32 +2,34 @@
 The ``bus`` node: ``joint_commands`` in; ``joint_states``, ``servo_states``, ``/diagnostics`` out.
 
 Wiring (see docs/driver.md, "The bus node"): parameters (:mod:`worm_driver.bus_params`) → a
-:class:`~worm_driver.config.DriverConfig` → the core, :class:`~worm_driver.driver.BusDriver`,
+:class:`~worm_driver.config.BusConfig` → the core, :class:`~worm_driver.driver.BusDriver`,
 run by :class:`~worm_driver.worker.BusWorker` on the one thread that owns it → messages
-(:mod:`worm_driver.bus_msgs`). The executor only queues commands and hands validated configs to
-the worker; the worker calls this node's ``publish_*`` methods (both backends' publishers are
-thread-safe).
+(:mod:`worm_driver.bus_messages`). The executor only queues commands and hands validated configs
+to the worker; the worker hands this node values (joint states, servo statuses, healths) through
+its ``publish_*`` methods (both backends' publishers are thread-safe).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 import time
 from typing import Any
 
 from worm_common import messages, parameters, ros
 from worm_common.node_main import spin_node
 from worm_common.refusals import RefusalLog
-from worm_driver.bus_msgs import (
+from worm_driver.bus_messages import (
     bus_diagnostics,
     forwarding_logger,
     joint_state_msg,
     servo_states_msg,
 )
 from worm_driver.bus_params import config_from, PARAMETERS, reconfigure
-from worm_driver.config import DriverConfig
-from worm_driver.driver import BusDriver
-from worm_driver.driver_types import JointStateSample
+from worm_driver.config import BusConfig
+from worm_driver.driver import BusDriver, JointStateSample
 from worm_driver.errors import DriverConfigError
+from worm_driver.health import Health, HealthLimits, ServoStatus
+from worm_driver.mapping import JointMapping
 from worm_driver.worker import BusWorker
 
 
@@ -61,7 +63,7 @@ class BusNode(ros.Node):
             f'{config.on_shutdown.value}')
 
     @property
-    def config(self) -> DriverConfig:
+    def config(self) -> BusConfig:
         """The configuration in force (after any accepted run-time update)."""
         return self._config
 
@@ -82,15 +84,16 @@ class BusNode(ros.Node):
         """``joint_states``, stamped at the read."""
         self._joint_states.publish(joint_state_msg(sample, self._stamp_ns(sample.stamp)))
 
-    def publish_servo_states(self, driver: BusDriver) -> None:
+    def publish_servo_states(self, statuses: tuple[ServoStatus, ...], mapping: JointMapping,
+                             limits: HealthLimits) -> None:
         """``servo_states`` of every servo."""
-        self._servo_states.publish(servo_states_msg(
-            driver.statuses(), driver.mapping, driver.limits, time.monotonic(), self._stamp_ns()))
+        self._servo_states.publish(servo_states_msg(statuses, mapping, limits, time.monotonic(),
+                                                    self._stamp_ns()))
 
-    def publish_diagnostics(self, driver: BusDriver, values: dict[str, str]) -> None:
+    def publish_diagnostics(self, healths: Sequence[Health], port: str, ids: Sequence[int],
+                            values: dict[str, str]) -> None:
         """``/diagnostics``: the bus (with the worker's ``values``), then each servo."""
-        self._diagnostics.publish(bus_diagnostics(driver.diagnostics(), driver.config.port,
-                                                  driver.mapping.ids, values, self._stamp_ns()))
+        self._diagnostics.publish(bus_diagnostics(healths, port, ids, values, self._stamp_ns()))
 
     def refuse(self, reason: str) -> None:
         """Log a refused joint command: the first of each reason at once, then throttled."""

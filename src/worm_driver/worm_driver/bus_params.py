@@ -1,10 +1,12 @@
 """
 The ``bus`` node's parameter table and how its values become a validated config (no ROS import).
 
-:data:`PARAMETERS` is the one place the node's parameters are declared: one row per
-:class:`~worm_driver.config.DriverConfig` field, its default taken from the dataclass, its
-description from :data:`DESCRIPTIONS`; the joint set (``ids``, ``joint_names``) is read-only.
-:func:`config_from` builds the start-up config, :func:`reconfigure` a run-time one.
+:data:`PARAMETERS` is the one place the node's parameters are declared: one
+:class:`~worm_common.parameters.ParameterSpec` per :class:`~worm_driver.config.BusConfig`
+field, its default taken from the dataclass, its description from :data:`DESCRIPTIONS`; the
+joint set (``ids``, ``joint_names``) is read-only. :func:`config_from` builds the start-up config,
+:func:`reconfigure` a run-time one; both raise :class:`~worm_driver.errors.DriverConfigError`
+naming the bad value.
 """
 
 from __future__ import annotations
@@ -13,8 +15,8 @@ from collections.abc import Mapping
 from dataclasses import fields, replace
 from typing import Any
 
-from worm_common.parameters import plain, specs_for
-from worm_driver.config import DriverConfig, FIXED_WHILE_RUNNING
+from worm_common.parameters import ParameterSpec, plain, specs_for
+from worm_driver.config import BusConfig, FIXED_WHILE_RUNNING
 from worm_driver.errors import DriverConfigError
 
 
@@ -58,26 +60,27 @@ DESCRIPTIONS = {
 
 #: Parameters that may change at run time (BusDriver.reconfigure applies them; a new port or
 #: baud reconnects): all but the joint set (ids, joint_names), which is read-only.
-RUNTIME = frozenset(f.name for f in fields(DriverConfig)) - FIXED_WHILE_RUNNING
+RUNTIME = frozenset(f.name for f in fields(BusConfig)) - FIXED_WHILE_RUNNING
 
-#: Every parameter, in DriverConfig order, with its default.
-PARAMETERS = specs_for(DriverConfig(), DESCRIPTIONS, read_only=FIXED_WHILE_RUNNING)
+#: Every parameter, in BusConfig order, with its default.
+PARAMETERS: tuple[ParameterSpec, ...] = specs_for(BusConfig(), DESCRIPTIONS,
+                                                  read_only=FIXED_WHILE_RUNNING)
 
 
-def config_from(values: Mapping[str, Any]) -> DriverConfig:
+def config_from(values: Mapping[str, Any]) -> BusConfig:
     """A validated config from parameter values; DriverConfigError names the bad value."""
     try:
-        return DriverConfig.from_parameters({k: plain(v) for k, v in values.items()})
+        return BusConfig.from_parameters({k: plain(v) for k, v in values.items()})
     except TypeError as err:
         raise DriverConfigError(f'bad bus parameter: {err}') from err
 
 
-def reconfigure(config: DriverConfig, changes: Mapping[str, Any]) -> DriverConfig:
+def reconfigure(config: BusConfig, changes: Mapping[str, Any]) -> BusConfig:
     """
     ``config`` with run-time ``changes``; DriverConfigError if one is read-only or invalid.
 
-    Only validates: the node hands the result to :meth:`BusDriver.reconfigure`, which may still
-    refuse it (a port that cannot be opened).
+    Pure, and only validates: the node hands the result to :meth:`BusDriver.reconfigure`, which
+    may still refuse it (a port that cannot be opened).
     """
     fixed = sorted(set(changes) - RUNTIME)
     if fixed:

@@ -15,13 +15,13 @@ from typing import Any
 
 from worm_description.errors import ParameterError
 from worm_description.robot import default_robot, RobotParameters, ServoSpec
-from worm_driver.bus import BusSettings, EchoMode
 from worm_driver.errors import DriverConfigError, ReconfigureError
 from worm_driver.health import HealthLimits
 from worm_driver.mapping import JointMapping
+from worm_driver.transport import BusSettings, EchoMode
 
 
-__all__ = ['FIXED_WHILE_RUNNING', 'DriverConfig', 'MoveTimePolicy', 'SafeAction']
+__all__ = ['FIXED_WHILE_RUNNING', 'BusConfig', 'MoveTimePolicy', 'SafeAction']
 
 _ROBOT = default_robot()
 _SPEC = ServoSpec()
@@ -51,7 +51,7 @@ def _joint_default(attr: str) -> Any:
 
 
 @dataclass(frozen=True)
-class DriverConfig:
+class BusConfig:
     """Parameters of the bus node (names match the ROS parameters)."""
 
     port: str = '/dev/ttyUSB0'
@@ -145,7 +145,7 @@ class DriverConfig:
         self.bus_settings()
 
     @classmethod
-    def from_parameters(cls, values: Mapping[str, Any]) -> DriverConfig:
+    def from_parameters(cls, values: Mapping[str, Any]) -> BusConfig:
         """Build from a parameter mapping (ROS parameters or YAML); unknown names are refused."""
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - known)
@@ -159,7 +159,7 @@ class DriverConfig:
             return self.move_time_ms
         return min(max(int(round(elapsed * 1000)), self.move_time_min_ms), self.move_time_max_ms)
 
-    def changes_to(self, new: DriverConfig) -> tuple[str, ...]:
+    def changes_to(self, new: BusConfig) -> tuple[str, ...]:
         """
         The fields ``new`` changes, in field order, if a running driver may apply them.
 

@@ -8,34 +8,34 @@ the port disappears, runs the watchdog, reads positions and, at ``telemetry_rate
 voltage and load state, unloading a servo that is too hot or out of its voltage range;
 :meth:`BusDriver.reconfigure` applies a new config while running (a new port reconnects). Bus
 errors never escape: they are counted, logged and reported by :meth:`BusDriver.diagnostics`.
-Per-servo bookkeeping is in :mod:`worm_driver.servo_ledger`, the port and its backoff in
-:mod:`worm_driver.link`.
+Each cycle reads every joint's position, then the telemetry of as many servos as the time left
+allows (:mod:`worm_driver.telemetry`). Per-servo bookkeeping is in
+:mod:`worm_driver.servo_ledger`, the port, its opener and its backoff in :mod:`worm_driver.link`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from enum import Enum
 import logging
 import time
 from typing import TypeVar
 
-from worm_driver.bus import Bus, Transport
-from worm_driver.config import DriverConfig, SafeAction
+from worm_driver.config import BusConfig, SafeAction
 from worm_driver.counter_window import CounterWindow, Counts
-from worm_driver.driver_reads import ReadCycle
-from worm_driver.driver_types import DriverState, DriverUpdate, JointStateSample, open_serial
 from worm_driver.errors import BusError, DriverError, PortError, ReconfigureError
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
-from worm_driver.link import Link, OPEN_ERRORS
+from worm_driver.link import Link, OPEN_ERRORS, open_serial
 from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.protocol import BROADCAST_ID, Command
-from worm_driver.servo import stop_all
-from worm_driver.servo_ledger import ServoLedger
+from worm_driver.servo import Servo, stop_all
+from worm_driver.servo_ledger import Event, ServoLedger
 from worm_driver.telemetry import TelemetrySchedule
+from worm_driver.transport import Bus, Transport
 
 
-__all__ = ['DIAGNOSTICS_WINDOW', 'BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample',
-           'open_serial']
+__all__ = ['DIAGNOSTICS_WINDOW', 'BusDriver', 'DriverState', 'DriverUpdate', 'JointStateSample']
 
 T = TypeVar('T')
 
@@ -43,11 +43,40 @@ T = TypeVar('T')
 DIAGNOSTICS_WINDOW = 1.0
 
 
-class BusDriver(ReadCycle):
+class DriverState(str, Enum):
+    """What the driver is doing (reported on diagnostics)."""
+
+    DISCONNECTED = 'disconnected'
+    IDLE = 'idle'
+    ACTIVE = 'active'
+    WATCHDOG = 'watchdog'
+    SHUTDOWN = 'shutdown'
+
+
+@dataclass(frozen=True)
+class JointStateSample:
+    """Joints that answered: stamp [s], positions [rad], velocities [rad/s]."""
+
+    stamp: float
+    names: tuple[str, ...]
+    positions: tuple[float, ...]
+    velocities: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class DriverUpdate:
+    """Result of one :meth:`BusDriver.update`: a joint-state sample if any, and events."""
+
+    joint_state: JointStateSample | None
+    telemetry: bool
+    events: tuple[Event, ...]
+
+
+class BusDriver:
     """Owns the bus; see the module docstring. Not thread-safe: call from one executor."""
 
-    def __init__(self, config: DriverConfig,
-                 open_port: Callable[[DriverConfig], Transport] = open_serial,
+    def __init__(self, config: BusConfig,
+                 open_port: Callable[[BusConfig], Transport] = open_serial,
                  clock: Callable[[], float] = time.monotonic,
                  logger: logging.Logger | None = None) -> None:
         self.config = config
@@ -123,7 +152,7 @@ class BusDriver(ReadCycle):
         events, self._events = tuple(self._events), []
         return DriverUpdate(sample, telemetry, events)
 
-    def reconfigure(self, config: DriverConfig) -> tuple[str, ...]:
+    def reconfigure(self, config: BusConfig) -> tuple[str, ...]:
         """
         Apply a new config while running; the names of the fields that changed.
 
@@ -134,8 +163,8 @@ class BusDriver(ReadCycle):
         closed. The bus settings apply from the next transaction, the mapping and the limits from
         the next command, the health thresholds and rates from the next tick.
         """
-        if not isinstance(config, DriverConfig):
-            raise ReconfigureError(f'reconfigure needs a DriverConfig, got {config!r}')
+        if not isinstance(config, BusConfig):
+            raise ReconfigureError(f'reconfigure needs a BusConfig, got {config!r}')
         if self._shut:
             raise ReconfigureError('the driver is shut down; nothing to reconfigure')
         changed = self.config.changes_to(config)
@@ -217,7 +246,7 @@ class BusDriver(ReadCycle):
         self._event(Level.OK, f'bus: connected to {self.config.port}')
         return True
 
-    def _switch_port(self, config: DriverConfig) -> None:
+    def _switch_port(self, config: BusConfig) -> None:
         old = self.config
 
         def leave(bus: Bus) -> None:
@@ -279,3 +308,78 @@ class BusDriver(ReadCycle):
         else:
             bus.write(BROADCAST_ID, Command.LOAD_OR_UNLOAD_WRITE, 0)
             self._forget_targets()
+
+    # The reads of a cycle: positions, then telemetry.
+    def _read_positions(self, now: float) -> JointStateSample | None:
+        names: list[str] = []
+        positions: list[float] = []
+        velocities: list[float] = []
+        start = self._clock()
+        for joint in self.mapping.joints:
+            sid = joint.servo_id
+            if self._bus is None:
+                return None
+            units = self._read(sid, Command.POS_READ, now)
+            if units is None:
+                continue
+            angle, speed = self._ledger.position(joint, units, self._clock())
+            names.append(joint.name)
+            positions.append(angle)
+            velocities.append(speed)
+        if not names:
+            return None
+        stamp = (start + self._clock()) / 2
+        return JointStateSample(stamp, tuple(names), tuple(positions), tuple(velocities))
+
+    def _read(self, sid: int, command: Command, now: float) -> int | None:
+        """One register of one servo (a missing servo only every ``missing_retry``)."""
+        ledger = self._ledger
+        if ledger.skips(sid, now):
+            return None
+        bus = self._bus
+        assert bus is not None
+        try:
+            value = bus.read(sid, command, retries=0 if self._status[sid].missing else None)[0]
+        except PortError:
+            raise
+        except BusError as err:
+            self._note(ledger.failed(sid, err, bus.last_failures, now, self.config))
+            if self._status[sid].missing:
+                self._forget_targets(sid)  # it may come back reset
+            return None
+        self._note(ledger.replied(sid, self._clock(), bus.last_failures))
+        return value
+
+    def _note(self, event: Event | None) -> None:
+        if event is not None:
+            self._event(*event)
+
+    def _read_telemetry(self, cycle_start: float) -> bool:
+        """Telemetry of as many servos as the cycle has time for; True if a sweep completed."""
+        schedule = self._telemetry
+        period = 1.0 / self.config.read_rate
+        first = True
+        while self._bus is not None and schedule.fits(cycle_start, period, self._clock(), first):
+            first = False
+            start = self._clock()
+            self._servo_telemetry(schedule.current, start)
+            if schedule.done(self._clock() - start, self._clock()):
+                return True
+        return False
+
+    def _servo_telemetry(self, sid: int, now: float) -> None:
+        """TEMP_READ, VIN_READ, LOAD_OR_UNLOAD_READ of ``sid``; unload it if out of range."""
+        temperature = self._read(sid, Command.TEMP_READ, now)
+        voltage = self._read(sid, Command.VIN_READ, now) if temperature is not None else None
+        loaded = self._read(sid, Command.LOAD_OR_UNLOAD_READ, now) if voltage is not None \
+            else None
+        if loaded is None or self._bus is None:
+            return
+        assert temperature is not None and voltage is not None
+        self._ledger.telemetry(sid, temperature, voltage, loaded, now)
+        safe = self._ledger.safety(sid, self.limits)
+        if safe:  # unload first: if that fails, the next telemetry tries again
+            Servo(self._bus, sid).set_loaded(False)
+            self._forget_targets(sid)
+        if safe is not None:
+            self._note(self._ledger.set_safe(sid, safe))

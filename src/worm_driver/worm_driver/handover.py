@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 import threading
 
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.errors import DriverConfigError
 
 
@@ -26,7 +26,7 @@ __all__ = ['ConfigHandover', 'ConfigRequest']
 class ConfigRequest:
     """A validated config on its way to the worker, and the worker's answer."""
 
-    config: DriverConfig
+    config: BusConfig
     done: threading.Event = field(default_factory=threading.Event)
     taken: bool = False
     #: Why it was refused ('' if applied).
@@ -41,7 +41,7 @@ class ConfigHandover:
         self._wait = wait
         self._queue: list[ConfigRequest] = []
 
-    def submit(self, config: DriverConfig, accepting: Callable[[], bool]) -> str:
+    def submit(self, config: BusConfig, accepting: Callable[[], bool]) -> str:
         """
         Executor side: hand ``config`` over and wait; '' if applied, else why not.
 
@@ -75,7 +75,7 @@ class ConfigHandover:
         return requests
 
     @staticmethod
-    def apply(request: ConfigRequest, reconfigure: Callable[[DriverConfig], object]) -> None:
+    def apply(request: ConfigRequest, reconfigure: Callable[[BusConfig], object]) -> None:
         """Worker side: run ``reconfigure(config)`` and answer; other errors propagate."""
         try:
             reconfigure(request.config)

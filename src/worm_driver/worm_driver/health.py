@@ -3,6 +3,8 @@ Health rules of the bus and its servos, as pure functions (the diagnostic_update
 
 Each rule takes a status snapshot and thresholds and returns a :class:`Health`: a level (the
 ``diagnostic_msgs/DiagnosticStatus`` levels OK, WARN, ERROR, STALE), a message and key/values.
+Two rules derive from them: :func:`servo_unsafe` (the readings for which the driver unloads a
+servo) and :func:`servo_fault` (the fault text a servo reports on ``servo_states``).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from worm_description.health import Health, Level
 
 
 __all__ = ['BusStatus', 'Health', 'HealthLimits', 'Level', 'ServoStatus', 'bus_health',
-           'servo_health']
+           'servo_fault', 'servo_health', 'servo_unsafe']
 
 
 @dataclass(frozen=True)
@@ -121,6 +123,19 @@ def servo_health(status: ServoStatus, limits: HealthLimits, now: float) -> Healt
     level = max(p[0] for p in problems if p[0] is not Level.STALE) if any(
         p[0] is not Level.STALE for p in problems) else Level.STALE
     return Health(name, level, '; '.join(p[1] for p in problems), values)
+
+
+def servo_unsafe(status: ServoStatus, limits: HealthLimits) -> bool:
+    """Too hot or outside the voltage range (an ERROR of :func:`servo_health`): unload it."""
+    t, v = status.temperature, status.voltage
+    return (t is not None and t >= limits.temperature_error) or (
+        v is not None and not limits.voltage_min <= v <= limits.voltage_max)
+
+
+def servo_fault(status: ServoStatus, limits: HealthLimits, now: float) -> str:
+    """The servo's fault: its health message when that is an ERROR, else ''."""
+    health = servo_health(status, limits, now)
+    return health.message if health.level is Level.ERROR else ''
 
 
 def bus_health(status: BusStatus) -> Health:

@@ -1,22 +1,23 @@
 """
 The bus driver's port: opened with backoff after failures, dropped on a port error, switched.
 
-:class:`Link` owns the :class:`~worm_driver.bus.Bus` while connected. :meth:`Link.connect` opens
-the port when the backoff allows (it doubles from ``reconnect_min`` to ``reconnect_max`` after
-each failure), :meth:`Link.drop` closes it after a port error, and :meth:`Link.switch` moves to
-another port or baud: it opens the new port first and keeps the old one if that fails.
+:class:`Link` owns the :class:`~worm_driver.transport.Bus` while connected. :meth:`Link.connect`
+opens the port (with the injected opener; :func:`open_serial`, pyserial, by default) when the
+backoff allows (it doubles from ``reconnect_min`` to ``reconnect_max`` after each failure),
+:meth:`Link.drop` closes it after a port error, and :meth:`Link.switch` moves to another port or
+baud: it opens the new port first and keeps the old one if that fails.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
-from worm_driver.bus import Bus, Transport
-from worm_driver.config import DriverConfig
-from worm_driver.errors import DriverError
+from worm_driver.config import BusConfig
+from worm_driver.errors import DriverError, PortError
+from worm_driver.transport import Bus, Transport
 
 
-__all__ = ['Link']
+__all__ = ['OPEN_ERRORS', 'Link', 'open_serial']
 
 #: What opening a port may raise (open_serial raises PortError; injected openers may differ).
 OPEN_ERRORS = (DriverError, OSError, ValueError)
@@ -25,7 +26,7 @@ OPEN_ERRORS = (DriverError, OSError, ValueError)
 class Link:
     """The port of one bus driver and its reconnect backoff."""
 
-    def __init__(self, config: DriverConfig, open_port: Callable[[DriverConfig], Transport],
+    def __init__(self, config: BusConfig, open_port: Callable[[BusConfig], Transport],
                  clock: Callable[[], float]) -> None:
         self._open_port = open_port
         self._clock = clock
@@ -38,7 +39,7 @@ class Link:
         #: Why the last open failed ('' if none did yet).
         self.error = ''
 
-    def connect(self, config: DriverConfig, now: float) -> bool:
+    def connect(self, config: BusConfig, now: float) -> bool:
         """Open ``config``'s port if the backoff allows; True if it is open now. Never raises."""
         if self.bus is not None:
             return True
@@ -68,7 +69,7 @@ class Link:
         self.bus = None
         return True
 
-    def switch(self, config: DriverConfig, leave: Callable[[Bus], None]) -> None:
+    def switch(self, config: BusConfig, leave: Callable[[Bus], None]) -> None:
         """
         Move to ``config``'s port and baud: open it, ``leave(old_bus)``, close the old one.
 
@@ -80,15 +81,26 @@ class Link:
             self.close()
         self._attach(transport, config)
 
-    def retune(self, config: DriverConfig) -> None:
+    def retune(self, config: BusConfig) -> None:
         """Apply ``config``'s bus settings to the open bus and its range to the backoff."""
         self._backoff = min(max(self._backoff, config.reconnect_min), config.reconnect_max)
         if self.bus is not None:
             self.bus.configure(config.bus_settings())
 
-    def _attach(self, transport: Transport, config: DriverConfig) -> None:
+    def _attach(self, transport: Transport, config: BusConfig) -> None:
         self.bus = Bus(transport, config.bus_settings(), self._clock)
         self._backoff = config.reconnect_min
         self.connects += 1
         if self.connects > 1:
             self.reconnects += 1
+
+
+def open_serial(config: BusConfig) -> Transport:
+    """Open ``config.port`` with pyserial; PortError if it cannot be opened."""
+    import serial
+
+    try:
+        port: Transport = serial.Serial(config.port, config.baud, timeout=config.timeout)
+    except (serial.SerialException, OSError, ValueError) as err:
+        raise PortError(f'cannot open {config.port}: {err}') from err
+    return port

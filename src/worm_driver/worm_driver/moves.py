@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import math
 
 from worm_description.robot import RAD_PER_UNIT, ServoSpec
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.health import ServoStatus
 from worm_driver.protocol import BROADCAST_ID, Command
 
@@ -64,7 +64,7 @@ def plan_moves(ids: Sequence[int], targets: Mapping[int, int], held: Mapping[int
     return MovePlan(batch, tuple(started), kept)
 
 
-def first_move_ms(config: DriverConfig, targets: Mapping[int, int],
+def first_move_ms(config: BusConfig, targets: Mapping[int, int],
                   positions: Mapping[int, int | None]) -> int:
     """
     Move time [ms] of a first move: ``move_time_ms`` or longer, as the speed limit needs.

@@ -1,5 +1,5 @@
 """
-The LX-16A servo API over a :class:`~worm_driver.bus.Bus`: every command with checked arguments.
+The LX-16A servo API over a :class:`~worm_driver.transport.Bus`: every command, arguments checked.
 
 Positions are servo units (0..1000 = 0..240 degrees, reads may be negative), times milliseconds,
 voltages millivolts, temperatures degrees Celsius. The protocol's inverted flags are hidden:
@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from worm_driver.bus import Bus
 from worm_driver.errors import (
     BusError,
     CorruptReplyError,
@@ -19,6 +18,7 @@ from worm_driver.errors import (
     ServoNotFoundError,
 )
 from worm_driver.protocol import BROADCAST_ID, Command, FaultFlag, MAX_ID, ServoMode
+from worm_driver.transport import Bus
 
 
 __all__ = ['SCAN_RETRIES', 'SCAN_TIMEOUT', 'MotorMode', 'ScanResult', 'Servo', 'move_start_all',

@@ -16,9 +16,9 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import replace
 
-from worm_driver.config import DriverConfig
+from worm_driver.config import BusConfig
 from worm_driver.errors import BusError, BusTimeoutError
-from worm_driver.health import HealthLimits, Level, servo_health, ServoStatus
+from worm_driver.health import HealthLimits, Level, servo_health, servo_unsafe, ServoStatus
 from worm_driver.mapping import JointMap, JointMapping
 from worm_driver.protocol import millivolts_to_volts
 
@@ -56,7 +56,7 @@ class ServoLedger:
         return (Level.OK, f'bus: servo {sid} ({s.joint}) answers again') if s.missing else None
 
     def failed(self, sid: int, err: BusError, failures: tuple[BusError, ...], now: float,
-               config: DriverConfig) -> Event | None:
+               config: BusConfig) -> Event | None:
         """Every attempt of a read of ``sid`` failed, the last with ``err``."""
         s = self._count(self.status[sid], failures)
         missing = s.consecutive_failures + 1 >= config.missing_after
@@ -98,9 +98,7 @@ class ServoLedger:
         """
         s = self.status[sid]
         assert s.temperature is not None and s.voltage is not None
-        fault = s.temperature >= limits.temperature_error or not (
-            limits.voltage_min <= s.voltage <= limits.voltage_max)
-        if fault and not s.safe:
+        if servo_unsafe(s, limits) and not s.safe:
             return True
         if s.safe and servo_health(replace(s, safe=False), limits,
                                    now=s.last_telemetry or 0.0).level is Level.OK:

@@ -9,9 +9,9 @@ the core is not thread-safe, so every core call (``command``, ``update``, ``diag
 :meth:`BusDriver.reconfigure` applied or refused it). So subscriptions stay responsive while the
 bus waits and commands reach the wire at once, not at the next read tick. Reads run every
 1/``read_rate`` s on absolute deadlines; what is due goes to the node's :class:`Outputs`, on this
-thread: each joint state, servo states at ``telemetry_rate``, diagnostics every
-:data:`DIAGNOSTICS_PERIOD` and at once after a WARN or ERROR event. The last act is
-``on_shutdown``. No ROS import.
+thread and as values (the node never sees the core): each joint state, the servos' statuses at
+``telemetry_rate``, the healths every :data:`DIAGNOSTICS_PERIOD` and at once after a WARN or
+ERROR event. The last act is ``on_shutdown``. No ROS import.
 """
 
 from __future__ import annotations
@@ -24,12 +24,12 @@ import time
 import traceback
 from typing import Protocol
 
-from worm_driver.config import DriverConfig
-from worm_driver.driver import BusDriver
-from worm_driver.driver_types import DriverUpdate, JointStateSample
+from worm_driver.config import BusConfig
+from worm_driver.driver import BusDriver, DriverUpdate, JointStateSample
 from worm_driver.errors import MappingError
 from worm_driver.handover import ConfigHandover
-from worm_driver.health import Level
+from worm_driver.health import Health, HealthLimits, Level, ServoStatus
+from worm_driver.mapping import JointMapping
 
 
 __all__ = ['DIAGNOSTICS_PERIOD', 'QUEUE_DEPTH', 'RATE_SPAN', 'BusWorker', 'Outputs', 'rate_of']
@@ -43,16 +43,22 @@ RATE_SPAN = 2.0
 
 
 class Outputs(Protocol):
-    """Where the worker's results go (the node); every call comes from the worker thread."""
+    """Where the worker's results go (the node), as values; every call comes from its thread."""
 
     def publish_joint_state(self, sample: JointStateSample) -> None:
         """A joint state just read."""
 
-    def publish_servo_states(self, driver: BusDriver) -> None:
-        """The servos' states (``driver`` may be asked: this is its thread)."""
+    def publish_servo_states(self, statuses: tuple[ServoStatus, ...], mapping: JointMapping,
+                             limits: HealthLimits) -> None:
+        """The servos' statuses in joint order, with the mapping and limits in force."""
 
-    def publish_diagnostics(self, driver: BusDriver, values: dict[str, str]) -> None:
-        """Diagnostics; ``values`` are the worker's key/values for the bus status."""
+    def publish_diagnostics(self, healths: Sequence[Health], port: str, ids: Sequence[int],
+                            values: dict[str, str]) -> None:
+        """
+        The health of the bus on ``port``, then of each servo in ``ids`` order.
+
+        ``values`` are the worker's key/values for the bus status.
+        """
 
     def refuse(self, reason: str) -> None:
         """A joint command was refused for ``reason``."""
@@ -107,7 +113,7 @@ class BusWorker:
             self._commands.append((list(names), list(positions)))
             self._cv.notify()
 
-    def reconfigure(self, config: DriverConfig) -> str:
+    def reconfigure(self, config: BusConfig) -> str:
         """Hand ``config`` over and wait: '' once the driver applied it, else why not."""
         return self._handover.submit(
             config, lambda: not self._stopping and self._thread.is_alive())
@@ -196,14 +202,15 @@ class BusWorker:
         return True
 
     def _publish(self, update: DriverUpdate, now: float) -> None:
-        out, sample = self._outputs, update.joint_state
+        out, sample, driver = self._outputs, update.joint_state, self.driver
         if sample is not None:
             self._reads.append(sample.stamp)
             out.publish_joint_state(sample)
         if now >= self._next_states:
-            self._next_states = now + 1.0 / self.driver.config.telemetry_rate
-            out.publish_servo_states(self.driver)
+            self._next_states = now + 1.0 / driver.config.telemetry_rate
+            out.publish_servo_states(driver.statuses(), driver.mapping, driver.limits)
         urgent = any(level is not Level.OK for level, _ in update.events)
         if urgent or now >= self._next_diagnostics:
             self._next_diagnostics = now + DIAGNOSTICS_PERIOD
-            out.publish_diagnostics(self.driver, self.values())
+            out.publish_diagnostics(driver.diagnostics(), driver.config.port, driver.mapping.ids,
+                                    self.values())

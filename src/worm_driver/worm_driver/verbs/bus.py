@@ -18,11 +18,11 @@ from typing import Any, Callable
 
 import yaml  # type: ignore[import-untyped, unused-ignore]  # no types-PyYAML here
 
-from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.errors import BusError, EmulatorError, PortError
 from worm_driver.mapping import JointMapping
 from worm_driver.registers import read_registers
 from worm_driver.servo import scan, SCAN_RETRIES, SCAN_TIMEOUT, Servo, set_id
+from worm_driver.transport import Bus, BusSettings, EchoMode
 
 
 __all__ = ['parse_ids', 'register']

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from worm_driver.bus import Bus, BusSettings, EchoMode
-from worm_driver.bus_types import ReplyTimer
 from worm_driver.errors import CorruptReplyError, ServoNotFoundError
 from worm_driver.protocol import Command, encode_frame
+from worm_driver.transport import Bus, BusSettings, EchoMode, ReplyTimer
 
 
 def _pos(servo_id: int, value: int) -> bytes:

@@ -3,7 +3,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import pytest
 
-from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.errors import (
     BusError,
     CorruptReplyError,
@@ -16,6 +15,7 @@ from worm_driver.errors import (
 from worm_driver.protocol import BROADCAST_ID, Command, FaultFlag, ServoMode
 from worm_driver.registers import read_registers
 from worm_driver.servo import move_start_all, scan, Servo, set_id, stop_all
+from worm_driver.transport import Bus, BusSettings, EchoMode
 from worm_driver.virtual import Faults
 
 

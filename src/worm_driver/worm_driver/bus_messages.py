@@ -10,15 +10,15 @@ backend. Stamps go through :func:`worm_common.stamps.stamp_header`, the Diagnost
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import replace
 import logging
 import math
 from typing import Any
 
 from worm_common.stamps import stamp_header
-from worm_driver.driver_types import JointStateSample
-from worm_driver.health import Health, HealthLimits, Level, servo_health, ServoStatus
+from worm_driver.driver import JointStateSample
+from worm_driver.health import Health, HealthLimits, servo_fault, ServoStatus
 from worm_driver.mapping import JointMapping
 
 
@@ -68,11 +68,6 @@ def joint_state_msg(sample: JointStateSample, stamp_ns: int) -> Any:
     return stamp_header(msg, stamp_ns)
 
 
-def _fault(status: ServoStatus, limits: HealthLimits, now: float) -> str:
-    health = servo_health(status, limits, now)
-    return health.message if health.level is Level.ERROR else ''
-
-
 def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
                      limits: HealthLimits, now: float, stamp_ns: int) -> Any:
     """
@@ -80,7 +75,8 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
 
     ``timeouts`` counts the attempts (retries included) that got no reply or an incomplete one,
     ``bad_replies`` those that got corrupt frames or frames from another ID or command;
-    ``mode`` is always MODE_SERVO (the driver never selects motor mode).
+    ``fault`` is :func:`~worm_driver.health.servo_fault`; ``mode`` is always MODE_SERVO (the
+    driver never selects motor mode).
     """
     messages = _messages()
     servo = messages.ServoState
@@ -97,18 +93,19 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
             loaded=bool(s.loaded), mode=servo.MODE_SERVO,
             responding=s.last_reply is not None and not s.missing
             and s.consecutive_failures == 0,
-            timeouts=s.timeouts, bad_replies=s.bad_replies, fault=_fault(s, limits, now)))
+            timeouts=s.timeouts, bad_replies=s.bad_replies, fault=servo_fault(s, limits, now)))
     msg = messages.ServoStates(servos=out)
     return stamp_header(msg, stamp_ns)
 
 
-def bus_diagnostics(healths: list[Health], port: str, ids: Iterable[int],
+def bus_diagnostics(healths: Sequence[Health], port: str, ids: Iterable[int],
                     bus_extra: Mapping[str, str], stamp_ns: int) -> Any:
     """
     diagnostic_msgs/DiagnosticArray: the bus status (hardware_id = port), then one per servo.
 
-    ``healths`` is :meth:`BusDriver.diagnostics`: the bus first, then the servos in ``ids`` order
-    (hardware_id ``port/ID``); ``bus_extra`` adds key/values of the node to the bus status.
+    ``healths`` is :meth:`~worm_driver.driver.BusDriver.diagnostics`: the bus first, then the
+    servos in ``ids`` order (hardware_id ``port/ID``); ``bus_extra`` adds key/values of the node
+    to the bus status.
     """
     from worm_common.diagnostics import diagnostic_array
     bus = replace(healths[0], hardware_id=port, values=healths[0].values + tuple(

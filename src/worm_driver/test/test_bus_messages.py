@@ -6,14 +6,14 @@ import math
 
 import pytest
 
-from worm_driver.bus_msgs import (
+from worm_driver.bus_messages import (
     bus_diagnostics,
     forwarding_logger,
     joint_state_msg,
     servo_states_msg,
 )
-from worm_driver.config import DriverConfig
-from worm_driver.driver_types import JointStateSample
+from worm_driver.config import BusConfig
+from worm_driver.driver import JointStateSample
 from worm_driver.health import Health, Level, ServoStatus
 
 
@@ -26,7 +26,7 @@ def test_joint_state_is_stamped_at_the_read() -> None:
 
 
 def test_servo_states_report_unknown_values_and_faults() -> None:
-    config = DriverConfig()
+    config = BusConfig()
     ok = ServoStatus(1, 'joint_1', position=508, temperature=30.0, voltage=7.4, loaded=True,
                      last_reply=9.9)
     gone = ServoStatus(2, 'joint_2', consecutive_failures=3, failures=4, timeouts=7,
@@ -73,7 +73,7 @@ class _Recorder:
 
 def test_core_log_records_reach_the_ros_logger_at_their_level() -> None:
     ros_logger = _Recorder()
-    log = forwarding_logger('test_bus_msgs.forward', ros_logger)
+    log = forwarding_logger('test_bus_messages.forward', ros_logger)
     log.debug('not forwarded')
     log.info('connected')
     log.warning('watchdog %s', 'hold')

@@ -6,8 +6,8 @@ from collections import Counter
 
 import pytest
 
-from worm_driver.bus import Bus, BusSettings, EchoMode
 from worm_driver.protocol import Command, encode_frame, pack_params
+from worm_driver.transport import Bus, BusSettings, EchoMode
 
 
 class CountingPort:

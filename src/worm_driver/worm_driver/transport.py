@@ -1,42 +1,39 @@
 """
-One LX-16A bus over an injected transport: request/response under a lock, echo handling, retries.
+The LX-16A transport: one bus over an injected port, request/response under a lock, retries.
 
-The transport is a pyserial port or anything with ``read(n)``, ``write(data)``, a ``timeout``
-attribute and, optionally, ``reset_input_buffer()`` and ``close()``. A read flushes the input,
-writes the request and waits for the matching reply (writes flush only when they wait for their
-echo); an attempt lasts what the measured reply times allow (:class:`ReplyTimer`, at most
-``timeout``) and ends at once when a complete reply came bad; at most ``retries + 1`` attempts.
-A reply no servo could send (:data:`~worm_driver.protocol.PLAUSIBLE`) is refused. Echo: ``off``
+The port is a pyserial ``Serial`` or anything with ``read(n)``, ``write(data)``, a ``timeout``
+attribute and, optionally, ``reset_input_buffer()`` and ``close()`` (:class:`Transport`). A read
+flushes the input, writes the request and waits for the matching reply (writes flush only when
+they wait for their echo); an attempt lasts what the measured reply times allow
+(:class:`ReplyTimer`, at most ``timeout``) and ends at once when a complete reply came bad; at
+most ``retries + 1`` attempts (:class:`BusSettings`). A reply no servo could send
+(:data:`~worm_driver.protocol.PLAUSIBLE`) is refused. Echo (:class:`EchoMode`): ``off``
 (Hiwonder USB board: an echo heard anyway is named in errors), ``on`` (one-wire adapters; writes
 wait for their echo) or ``auto`` (a frame byte-identical to a request just sent is an echo).
-Every failure is a typed :class:`BusError` and is counted.
+Every failure is a typed :class:`BusError` and is counted (:class:`BusCounters`); a failing port
+call is a :class:`PortError`.
 """
 
 from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+import sys
 import threading
 import time
+from typing import Protocol
 
-from worm_driver import port_io
-from worm_driver.bus_types import (
-    attempt_failure,
-    BusCounters,
-    BusSettings,
-    Collected,
-    ECHO_NOTE,
-    EchoMode,
-    ReplyTimer,
-    Transport,
-)
 from worm_driver.errors import (
     BusError,
     BusTimeoutError,
     ChecksumError,
     CorruptReplyError,
+    DriverConfigError,
     FrameError,
     ImplausibleReplyError,
+    PortError,
     ProtocolError,
     ServoNotFoundError,
     UnexpectedReplyError,
@@ -55,7 +52,148 @@ from worm_driver.protocol import (
 from worm_driver.reader import FrameKind, FrameReader
 
 
-__all__ = ['Bus', 'BusCounters', 'BusSettings', 'Collected', 'EchoMode', 'Transport']
+__all__ = ['ECHO_NOTE', 'PORT_ERRORS', 'Bus', 'BusCounters', 'BusSettings', 'Collected',
+           'EchoMode', 'ReplyTimer', 'Transport']
+
+#: What a failing port raises: pyserial's SerialException is an OSError, tcflush termios.error.
+PORT_ERRORS: tuple[type[Exception], ...] = (OSError,)
+if sys.platform != 'win32':  # termios is POSIX
+    from termios import error as _TermiosError  # noqa: N812
+    PORT_ERRORS = (OSError, _TermiosError)
+
+
+class Transport(Protocol):
+    """What the bus needs of a port (pyserial's ``Serial`` is one)."""
+
+    timeout: float | None
+
+    def read(self, size: int = 1) -> bytes:
+        """Up to ``size`` bytes, fewer after ``timeout`` seconds."""
+
+    def write(self, data: bytes) -> int | None:
+        """Queue ``data`` for sending."""
+
+
+class EchoMode(str, Enum):
+    """How the bus treats its own bytes coming back on a one-wire line."""
+
+    OFF = 'off'
+    ON = 'on'
+    AUTO = 'auto'
+
+
+@dataclass(frozen=True)
+class BusSettings:
+    """Timing and echo settings; defaults suit the Hiwonder USB/TTL board."""
+
+    #: Seconds to wait for a reply on one attempt (libraries need >= 20 ms through USB).
+    timeout: float = 0.05
+    #: Extra attempts after a failed one.
+    retries: int = 2
+    echo: EchoMode = EchoMode.AUTO
+    #: Shortest attempt once replies have been timed: a first attempt lasts twice the smoothed
+    #: reply time, within [min_timeout, timeout], and each retry twice as long as the one
+    #: before. None (or ``>= timeout``): every attempt lasts ``timeout``.
+    min_timeout: float | None = None
+
+    def __post_init__(self) -> None:
+        if not 0.001 <= self.timeout <= 5.0:
+            raise DriverConfigError(f'bus timeout {self.timeout} s is outside 0.001..5 s')
+        if self.min_timeout is not None and not 0.001 <= self.min_timeout <= 5.0:
+            raise DriverConfigError(f'bus min_timeout {self.min_timeout} s is outside 0.001..5 s')
+        if not 0 <= self.retries <= 10:
+            raise DriverConfigError(f'bus retries {self.retries} is outside 0..10')
+        object.__setattr__(self, 'echo', EchoMode(self.echo))
+
+
+@dataclass
+class BusCounters:
+    """What happened on the bus since it was created (for diagnostics)."""
+
+    requests: int = 0
+    writes: int = 0
+    replies: int = 0
+    retries: int = 0
+    timeouts: int = 0
+    not_found: int = 0
+    checksum_errors: int = 0
+    frame_errors: int = 0
+    unexpected: int = 0
+    #: Well-formed replies with a value no servo reports (phantom or corrupt frames).
+    implausible: int = 0
+    echoes: int = 0
+    #: Echoes heard in echo off (the adapter echoes: echo off is the wrong setting for it).
+    stray_echoes: int = 0
+    missing_echoes: int = 0
+    port_errors: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        """A copy as a plain dict."""
+        return asdict(self)
+
+
+@dataclass
+class Collected:
+    """Every reply heard within a listening window, and how many bad frames came with them."""
+
+    frames: list[Frame] = field(default_factory=list)
+    corrupt: int = 0
+    implausible: int = 0
+    unexpected: int = 0
+    received_bytes: int = 0
+    #: Bytes of our own requests heard back (echoes).
+    echo_bytes: int = 0
+    #: Bytes that were not part of any valid frame (garbage, collisions).
+    stray_bytes: int = 0
+
+
+class ReplyTimer:
+    """
+    How long replies take, smoothed as TCP does (RFC 6298): the attempt timeout it allows.
+
+    ``srtt`` (and ``rttvar``, reported) follow each measured reply time; the timeout of a first
+    attempt is ``2 * srtt`` within ``[settings.min_timeout, settings.timeout]``, doubled for each
+    retry, and the full ``settings.timeout`` until a reply has been timed. Not TCP's
+    ``srtt + 4 * rttvar``: on a loaded host the deviation made every lost reply cost 15-25 ms.
+    A lost reply and a late one look the same when the timeout expires; a late one shows itself
+    afterwards, as a second reply to a request already answered (as TCP's Eifel detection).
+    :meth:`late` then doubles ``stretch`` (at most 4), which multiplies the timeout, and each
+    reply timed decays it by 3 % towards 1: lost replies cost the short timeout, late ones
+    lengthen it while the host is slow.
+    """
+
+    def __init__(self) -> None:
+        self.srtt: float | None = None
+        self.rttvar = 0.0
+        self.stretch = 1.0
+
+    def late(self) -> None:
+        """A reply came after its attempt had timed out: the timeout was too short."""
+        self.stretch = min(2.0 * self.stretch, 4.0)
+
+    def record(self, rtt: float) -> None:
+        """One reply took ``rtt`` seconds from the request's write to its last byte."""
+        self.stretch = max(1.0, 0.97 * self.stretch)
+        if self.srtt is None:
+            self.srtt, self.rttvar = rtt, rtt / 2
+        else:
+            self.rttvar = 0.75 * self.rttvar + 0.25 * abs(self.srtt - rtt)
+            self.srtt = 0.875 * self.srtt + 0.125 * rtt
+
+    def timeout(self, settings: BusSettings, attempt: int = 0) -> float:
+        """The timeout of attempt ``attempt`` (0: the first) under ``settings``."""
+        floor = settings.min_timeout
+        if self.srtt is None or floor is None or floor >= settings.timeout:
+            return settings.timeout
+        first = max(2 * self.srtt * self.stretch, floor)
+        return min(first * RETRY_GROWTH ** attempt, settings.timeout)
+
+
+#: Each retry's timeout over the one before (a slow reply gets a longer second chance).
+RETRY_GROWTH = 2.0
+
+#: Added to a "no reply" error in echo off when only our own request came back.
+ECHO_NOTE = ' (only our request came back: the adapter echoes; set echo on or auto)'
 
 
 class Bus:
@@ -219,9 +357,9 @@ class Bus:
             seen.unexpected += 1
             self.counters.unexpected += 1
         self.counters.timeouts += 1
-        raise attempt_failure(f'servo {servo_id} {command.name}', seen, timeout,
-                              self._reader.skipped_bytes - skipped,
-                              self.settings.echo is EchoMode.OFF)
+        raise _attempt_failure(f'servo {servo_id} {command.name}', seen, timeout,
+                               self._reader.skipped_bytes - skipped,
+                               self.settings.echo is EchoMode.OFF)
 
     def _next_frame(self, deadline: float, want: int, seen: Collected,
                     skipped: int | None = None) -> Frame | None:
@@ -292,15 +430,51 @@ class Bus:
             self._flush()
 
     def _flush(self) -> None:
+        """Drop what the reader holds and the port's pending input (if it can)."""
         self._reader.reset()
-        port_io.flush(self.transport, self.counters)
+        reset = getattr(self.transport, 'reset_input_buffer', None)
+        try:
+            if reset is not None:
+                reset()
+        except PORT_ERRORS as err:
+            self.counters.port_errors += 1
+            raise PortError(f'flushing the port input failed: {err}') from err
 
     def _send(self, request: bytes) -> None:
         self._sent.append(request)
-        port_io.send(self.transport, self.counters, request)
+        try:
+            self.transport.write(request)
+        except PORT_ERRORS as err:
+            self.counters.port_errors += 1
+            raise PortError(f'writing {request.hex(" ")} failed: {err}') from err
 
     def _read(self, size: int, timeout: float) -> bytes:
+        """Up to ``size`` bytes within ``timeout`` [s] (set on the port only when it changes)."""
         if self._timeout_set is None or abs(self._timeout_set - timeout) > 0.002:
-            port_io.set_timeout(self.transport, self.counters, timeout)
+            try:
+                self.transport.timeout = timeout
+            except PORT_ERRORS as err:
+                self.counters.port_errors += 1
+                raise PortError(f'setting the port timeout failed: {err}') from err
             self._timeout_set = timeout
-        return port_io.read(self.transport, self.counters, size)
+        try:
+            return bytes(self.transport.read(size))
+        except PORT_ERRORS as err:
+            self.counters.port_errors += 1
+            raise PortError(f'reading the port failed: {err}') from err
+
+
+def _attempt_failure(what: str, seen: Collected, timeout: float, garbage: int,
+                     echo_off: bool) -> BusError:
+    """The typed error of a read attempt that heard ``seen`` (and ``garbage``), no valid reply."""
+    if seen.corrupt or garbage or seen.implausible:
+        return CorruptReplyError(
+            f'{what}: {seen.corrupt} corrupt frame(s), {seen.implausible} implausible '
+            f'and {garbage} stray byte(s), no valid reply (two servos on one ID?)')
+    if seen.unexpected:
+        return UnexpectedReplyError(f'{what}: {seen.unexpected} reply(ies) from another ID '
+                                    'or command, none matching')
+    if seen.received_bytes > seen.echo_bytes:
+        return BusTimeoutError(f'{what}: reply incomplete after {timeout * 1000:.1f} ms')
+    note = ECHO_NOTE if seen.echo_bytes and echo_off else ''
+    return ServoNotFoundError(f'{what}: no reply within {timeout * 1000:.1f} ms{note}')

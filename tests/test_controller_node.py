@@ -226,9 +226,9 @@ def node(ros_env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> Iterator[A
 
 def test_params_file_holds_the_node_defaults(ros_env: dict[str, str],
                                              monkeypatch: pytest.MonkeyPatch) -> None:
-    from worm_control.controller_params import SPECS
+    from worm_control.controller_params import PARAMETERS
     from worm_control.experiment import HARDWARE_GAINS
-    defaults = {s.name: s.default for s in SPECS if not s.read_only}
+    defaults = {s.name: s.default for s in PARAMETERS if not s.read_only}
     for gains in HARDWARE_GAINS.values():  # thesis §6 hardware gains
         assert {k: defaults[k] for k in gains} == gains
     values = yaml.safe_load(CONFIG.read_text())['/**/controller']['ros__parameters']

@@ -17,8 +17,7 @@ from scipy.optimize import minimize_scalar
 from tests.support import collect, json_records, Proc, ProcessGroup
 from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
-from worm_gait.planner import GaitPlanner
-from worm_gait.planner_types import Action, GaitRequest, PlannerState
+from worm_gait.planner import Action, GaitPlanner, GaitRequest, PlannerState
 
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -223,11 +222,11 @@ def test_sim_time_drives_the_stamps_and_the_trajectory(procs, probe) -> None:
 
 def test_params_file_has_the_node_defaults() -> None:
     from worm_dds.paramfile import load_params_file
-    from worm_gait.planner_node import PlannerNodeConfig
+    from worm_gait.config import PlannerConfig
     values = load_params_file(CONFIG, '/worm/planner')
-    defaults = PlannerNodeConfig()
+    defaults = PlannerConfig()
     assert values and all(getattr(defaults, k) == v for k, v in values.items())
-    assert set(values) == set(PlannerNodeConfig.__dataclass_fields__) - {'joint_names'}
+    assert set(values) == set(PlannerConfig.__dataclass_fields__) - {'joint_names'}
 
 
 @pytest.fixture
@@ -287,11 +286,11 @@ def test_idle_planner_rebuilds_for_valid_joint_names_only(make_node) -> None:
 
 def test_transition_parameter_selects_the_planned_joint_paths(make_node) -> None:
     from worm_common import ros
-    from worm_gait.planner_node import make_planner, PlannerNodeConfig
-    from worm_gait.planner_types import Action, GaitRequest
+    from worm_gait.config import PlannerConfig
+    from worm_gait.planner_params import make_planner
     big = GaitRequest(Action.START, 0.15, 1.0, 1, 1, 0.0)  # anchored shift needs joint_3 ≈ −102.8°
-    assert make_planner(PlannerNodeConfig()).command(big).accepted
-    refused = make_planner(PlannerNodeConfig(transition='anchored')).command(big)
+    assert make_planner(PlannerConfig()).command(big).accepted
+    refused = make_planner(PlannerConfig(transition='anchored')).command(big)
     assert not refused.accepted and 'no footprint-keeping path' in refused.reason
     node = make_node('transition:=anchored')
     assert node.get_parameter('transition').value == 'anchored'

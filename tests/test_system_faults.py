@@ -286,8 +286,7 @@ def test_empty_joint_commands_are_refused_and_do_not_feed_the_watchdog(
 
 
 def test_halt_reason_prints_a_distance_below_the_stop_distance() -> None:
-    from worm_gait.planner import GaitPlanner
-    from worm_gait.planner_types import Action, GaitRequest
+    from worm_gait.planner import Action, GaitPlanner, GaitRequest
     planner = GaitPlanner()
     assert planner.command(GaitRequest(Action.START, 0.02, 1.0, 0, 1, STOP_DISTANCE)).accepted
     planner.step(0.1)

@@ -1,11 +1,10 @@
 import math
-import re
 
 import numpy as np
 import pytest
 
-from worm_control.config import ControllerConfig, validate_update
-from worm_control.controller import Controller
+from worm_control.config import ControllerConfig
+from worm_control.controller import Controller, STAMP_TRUST, trusted_stamp
 from worm_control.errors import ConfigError, InputError
 from worm_description.robot import default_robot
 
@@ -115,20 +114,23 @@ def test_update_with_time_not_advancing_holds():
     ({'ki': math.nan}, r'ki\[0\] = nan'),
 ])
 def test_invalid_updates_are_rejected_with_the_reason(changes, match):
-    config = ControllerConfig.create()
-    ok, reason = validate_update(config, changes)
-    assert not ok
-    assert re.search(match, reason)
-    ctl = Controller(config)
-    assert ctl.reconfigure(changes) == (False, reason)
-    assert ctl.config == config
+    with pytest.raises(ConfigError, match=match):
+        ControllerConfig.create().with_update(changes)
 
 
 def test_valid_update_applies_and_keeps_the_inputs():
     ctl = ready(kp=1.0, kd=0.0)
-    assert ctl.reconfigure({'kp': 2.0}) == (True, '')
+    ctl.reconfigure(ctl.config.with_update({'kp': 2.0}))
     assert ctl.config.kp == (2.0,) * 5
     assert ctl.update(0.01).ready
+
+
+def test_a_config_whose_law_cannot_be_built_is_refused_and_the_old_one_kept():
+    config = ControllerConfig.create(joint_names=('a', 'b', 'c'), joint_limits=[(-1.0, 1.0)] * 3)
+    ctl = Controller(config)
+    with pytest.raises(ConfigError, match='smc model needs 5 joints, config has 3'):
+        ctl.reconfigure(config.with_update({'law': 'smc', 'mode': 'torque'}))
+    assert ctl.config == config
 
 
 def test_every_law_runs_in_both_modes():
@@ -158,3 +160,54 @@ def test_output_carries_the_inputs_the_law_used_setpoint_at_the_measurement_stam
     held = ctl.update(1.04)  # time did not advance: held, with the same inputs shown
     assert not held.ready
     np.testing.assert_allclose(held.error, out.error)
+
+
+# --- input time: stamp trust and clock jumps --------------------------------------------------
+
+@pytest.mark.parametrize('stamped', [99.5, 100.0, 100.0005, 100.0 - STAMP_TRUST + 1e-6])
+def test_a_recent_stamp_of_the_node_clock_is_trusted(stamped: float) -> None:
+    assert trusted_stamp(stamped, 100.0) == stamped
+
+
+@pytest.mark.parametrize('stamped', [0.0, 100.0 - STAMP_TRUST, 5.0, 100.01, 1e9])
+def test_a_zero_old_or_future_stamp_gives_the_receive_time(stamped: float) -> None:
+    assert trusted_stamp(stamped, 100.0) == 100.0
+
+
+def test_a_zero_stamp_is_not_trusted_right_after_the_clock_starts() -> None:
+    # Sim time 0.5 s: a zero stamp is within a second of it, yet it means "not stamped".
+    assert trusted_stamp(0.0, 0.5) == 0.5
+    assert trusted_stamp(0.2, 0.5) == 0.2
+
+
+def ready_controller() -> Controller:
+    ctl = Controller(ControllerConfig.create(kp=0.5, kd=0.0))
+    ctl.set_setpoint(NAMES, [0.1] * 5, stamp=10.0)
+    ctl.set_measurement(NAMES, [0.0] * 5, [0.0] * 5, stamp=10.0)
+    return ctl
+
+
+def test_a_clock_going_forward_is_not_a_jump() -> None:
+    ctl = ready_controller()
+    assert ctl.observe_clock(10.0) is None
+    assert ctl.observe_clock(10.0) is None
+    assert ctl.observe_clock(10.02) is None
+    assert ctl.update(10.02).ready
+
+
+def test_a_clock_jumping_back_resets_the_controller_and_says_by_how_much() -> None:
+    ctl = ready_controller()
+    ctl.observe_clock(10.02)
+    assert ctl.update(10.02).ready
+    reason = ctl.observe_clock(9.5)
+    assert reason == 'clock jumped back by 0.520 s; controller reset, waiting for new inputs'
+    out = ctl.update(9.5)
+    assert out.command is None and out.reason.startswith('no setpoint yet')
+    assert ctl.observe_clock(9.52) is None
+
+
+def test_a_reconfigure_keeps_the_clock_it_observed() -> None:
+    ctl = ready_controller()
+    ctl.observe_clock(10.0)
+    ctl.reconfigure(ctl.config.with_update({'kp': 1.0}))
+    assert ctl.observe_clock(9.0) is not None

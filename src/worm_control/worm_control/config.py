@@ -3,8 +3,9 @@ The controller's configuration: one frozen, validated dataclass and its update r
 
 ``ControllerConfig.create(robot, **values)`` fills joint names and limits from the robot and
 turns scalar gains into one per joint; ``__post_init__`` refuses anything invalid with a
-ConfigError naming the value. ``validate_update(config, changes)`` answers (ok, reason) for a
-runtime parameter change without applying it.
+ConfigError naming the value. ``config.with_update(changes)`` is a copy with config-field
+changes, validated the same way (the node's parameters map onto the fields in
+:mod:`worm_control.controller_params`).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from worm_control.errors import ConfigError
 from worm_description.robot import default_robot, RobotParameters
 
 
-__all__ = ['ControllerConfig', 'LAW_NAMES', 'MODES', 'PER_JOINT', 'validate_update']
+__all__ = ['ControllerConfig', 'LAW_NAMES', 'MODES', 'PER_JOINT']
 
 LAW_NAMES = ('pd', 'pid', 'fpid', 'smc')
 MODES = ('torque', 'servo')
@@ -140,12 +141,3 @@ def _normalise(values: dict[str, Any], n: int) -> dict[str, Any]:
     if 'joint_limits' in out:
         out['joint_limits'] = tuple(tuple(lim) for lim in out['joint_limits'])
     return out
-
-
-def validate_update(config: ControllerConfig, changes: Mapping[str, Any]) -> tuple[bool, str]:
-    """(True, '') if ``changes`` would give a valid config, else (False, the reason)."""
-    try:
-        config.with_update(changes)
-    except (ConfigError, TypeError) as err:
-        return False, str(err)
-    return True, ''

@@ -8,15 +8,15 @@ changes, so a bad message never reaches the output. ``update(now)`` runs one law
 ``ControlOutput``; a measurement older than ``stale_timeout`` holds the last command and says so.
 In ``servo`` mode the command is the position target θ_d + u clamped to the joint limits; in
 ``torque`` mode it is the law's output (a joint torque). ``observe_clock(now)`` resets the
-controller when the caller's clock jumps back.
+controller when the caller's clock jumps back. ``trusted_stamp`` is the rule for the time an
+input is taken at: its header stamp, or the receive time when the stamp is of another clock.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 import math
-from typing import Any
 
 import numpy as np
 
@@ -27,11 +27,29 @@ from worm_control.laws import FPID, Law, LawInput, PD, PID, SMC
 from worm_description.robot import default_robot, RobotParameters
 
 
-__all__ = ['ControlOutput', 'Controller', 'build_law']
+__all__ = ['STAMP_LEAD', 'STAMP_TRUST', 'ControlOutput', 'Controller', 'build_law',
+           'trusted_stamp']
 
 
 #: Longest extrapolation of an input to the control instant [s].
 EXTRAPOLATION_LIMIT = 0.1
+#: Header stamps older than this against the caller's clock are not trusted [s].
+STAMP_TRUST = 1.0
+#: Header stamps at most this far ahead of the caller's clock are trusted [s] (rounding, not skew).
+STAMP_LEAD = 1e-3
+
+
+def trusted_stamp(stamped: float, now: float, trust: float = STAMP_TRUST) -> float:
+    """
+    The time an input is taken at: its header stamp ``stamped``, else the receive time ``now``.
+
+    The stamp is the sample time (the bus stamps at the read). A stamp of zero (not stamped),
+    ahead of ``now`` or more than ``trust`` seconds behind it comes from another clock (a sim
+    publishing its own time to a wall-clock node): ``now`` is used instead.
+    """
+    if stamped > 0.0 and now - trust < stamped <= now + STAMP_LEAD:
+        return stamped
+    return now
 
 
 def _at(signal: _Signal, when: float | np.ndarray) -> np.ndarray:
@@ -150,24 +168,19 @@ class Controller:
         return (f'clock jumped back by {last - now:.3f} s; controller reset, '
                 'waiting for new inputs')
 
-    def reconfigure(self, changes: Mapping[str, Any]) -> tuple[bool, str]:
+    def reconfigure(self, config: ControllerConfig) -> None:
         """
-        Apply a parameter change if it is valid, else keep the old config; (ok, reason).
+        Run with ``config`` from now on; ConfigError if its law cannot be built (config kept).
 
         The law is rebuilt (its integral or history restarts); inputs and the last command are
         kept unless the joint names change.
         """
-        try:
-            new = self.config.with_update(changes)
-            law = self._build(new)
-        except (ConfigError, TypeError) as err:
-            return False, str(err)
+        law = self._build(config)
         kept = (self._setpoint, self._measured, self._last, self._last_time)
-        same_joints = new.joint_names == self.config.joint_names
-        self._apply(new, law)
+        same_joints = config.joint_names == self.config.joint_names
+        self._apply(config, law)
         if same_joints:
             self._setpoint, self._measured, self._last, self._last_time = kept
-        return True, ''
 
     def _parse(self, kind: str, names: Sequence[str], positions: Sequence[float],
                velocities: Sequence[float], stamp: float) -> tuple[list[int], np.ndarray,

@@ -2,12 +2,13 @@
 The joint controller node: ``joint_setpoints`` + ``joint_states`` in, ``joint_commands`` out.
 
 A thin layer over ``worm_control.controller.Controller``: parameters (``controller_params``) →
-the controller, messages → ``set_setpoint`` / ``set_measurement`` (at their header stamps, or
-the receive time: ``supervision.trusted_stamp``), a timer at ``rate`` → ``update(now)`` with
-``dt`` from node-clock differences. Publishes ``joint_commands`` (positions in servo mode,
-efforts in torque mode, robot joint order), ``controller/state`` (worm_msgs/ControllerState) and
-its health on ``/diagnostics``. Nothing is published on ``joint_commands`` until every joint has
-a setpoint and a measurement; a stale measurement holds the last command (``stale`` in
+config (``ControllerConfig``) → the controller, messages → ``set_setpoint`` / ``set_measurement``
+(at their header stamps, or the receive time: ``controller.trusted_stamp``), a timer at ``rate``
+→ ``update(now)`` with ``dt`` from node-clock differences → messages (``controller_messages``).
+Publishes ``joint_commands`` (positions in servo mode, efforts in torque mode, robot joint
+order), ``controller/state`` (worm_msgs/ControllerState) and its health on ``/diagnostics``
+(``worm_control.health``). Nothing is published on ``joint_commands`` until every joint has a
+setpoint and a measurement; a stale measurement holds the last command (``stale`` in
 ``controller/state``). Bad messages and bad parameter updates are refused with the reason; the
 node keeps its previous state.
 """
@@ -23,11 +24,12 @@ from worm_common.node_main import spin_node
 from worm_common.parameters import declare, on_change
 from worm_common.refusals import RefusalLog
 from worm_common.stamps import stamp_ns
-from worm_control import supervision
+from worm_control import health
 from worm_control.config import ControllerConfig
-from worm_control.controller_msgs import command_msg, state_msg
-from worm_control.controller_params import build_controller, config_changes, SPECS
-from worm_control.errors import ConfigError, ControlError, InputError
+from worm_control.controller import trusted_stamp
+from worm_control.controller_messages import command_msg, state_msg
+from worm_control.controller_params import config_from, make_controller, PARAMETERS, reconfigure
+from worm_control.errors import ControlError, InputError
 from worm_description.health import Health
 
 
@@ -42,10 +44,11 @@ class ControllerNode(ros.Node):
     def __init__(self) -> None:
         super().__init__('controller')
         self._origin_ns: int = self.get_clock().now().nanoseconds
-        self._controller = declare(self, SPECS, build_controller, 'controller parameters')
+        config = declare(self, PARAMETERS, config_from, 'controller parameters')
+        self._controller = make_controller(config)
         self._refusals = {topic: RefusalLog(prefix=f'refused a {topic} message: ')
                           for topic in ('joint_setpoints', 'joint_states')}
-        self._status = supervision.STARTING
+        self._status = health.STARTING
         self._waiting_said = False
         self._commands = self.create_publisher(messages.JointState, 'joint_commands', 10)
         self._state = self.create_publisher(messages.ControllerState, 'controller/state', 10)
@@ -53,7 +56,7 @@ class ControllerNode(ros.Node):
         self.create_subscription(messages.JointState, 'joint_setpoints', self._on_setpoint, 10)
         self.create_subscription(messages.JointState, 'joint_states', self._on_measurement, 10)
         self._timer = self.create_timer(self.config.period, self._tick)
-        on_change(self, SPECS, self._reconfigure)
+        on_change(self, PARAMETERS, self._reconfigure)
         c = self.config
         self.get_logger().info(
             f'controller up: law {c.law}, mode {c.mode}, {1.0 / c.period:g} Hz, joints '
@@ -83,15 +86,13 @@ class ControllerNode(ros.Node):
         stamp = self._seconds(stamped) if stamped else 0.0     # 0: not stamped
         try:
             setter(list(msg.name), list(msg.position), list(msg.velocity),
-                   stamp=supervision.trusted_stamp(stamp, now))
+                   stamp=trusted_stamp(stamp, now))
         except InputError as err:
             self._refusals[topic].warn(self.get_logger(), str(err))
 
     def _reconfigure(self, changes: dict[str, Any]) -> None:
         """Apply run-time parameter changes, or raise ConfigError to refuse them (config kept)."""
-        ok, reason = self._controller.reconfigure(config_changes(changes))
-        if not ok:
-            raise ConfigError(reason)
+        self._controller.reconfigure(reconfigure(self.config, changes))
         if 'rate' in changes:
             self.destroy_timer(self._timer)
             self._timer = self.create_timer(self.config.period, self._tick)
@@ -106,10 +107,10 @@ class ControllerNode(ros.Node):
         try:
             out = self._controller.update(now)
         except ControlError as err:
-            self._status = supervision.failed_status(err)
+            self._status = health.failed_status(err)
             self.get_logger().error(self._status.message, throttle_duration_sec=2.0)
             return
-        self._status = supervision.status_after(out, self._status)
+        self._status = health.status_after(out, self._status)
         if out.command is None:
             if not self._waiting_said:
                 self._waiting_said = True
@@ -123,8 +124,8 @@ class ControllerNode(ros.Node):
 
     def _health(self) -> Sequence[Health]:
         setpoints, states = (self._refusals[t].count for t in ('joint_setpoints', 'joint_states'))
-        return [supervision.control_health(self._status, self.config, setpoints, states,
-                                           self.get_fully_qualified_name())]
+        return [health.control_health(self._status, self.config, setpoints, states,
+                                      self.get_fully_qualified_name())]
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,16 +1,18 @@
 """
-The controller node's parameters as one table, and the controller built from their values.
+The controller node's parameter table and how its values become a validated config (no ROS import).
 
-Rows over the ``ControllerConfig`` defaults where a parameter is a config field (law, mode,
-boundary, memory, stale_timeout, use_model, the read-only joint_names); the others convert:
-``rate`` [Hz] is 1 / ``period`` (0.1 … 1000 Hz), a gain has one scalar default for every joint
-and accepts a scalar or one value per joint (dynamic typing), and a limit of 0 means none. No ROS
-import: the table loads without a runtime (``worm_common.parameters`` declares it on a node).
+:data:`PARAMETERS` is the one place the node's parameters are declared: rows over the
+``ControllerConfig`` defaults where a parameter is a config field (law, mode, boundary, memory,
+stale_timeout, use_model, the read-only joint_names); the others convert: ``rate`` [Hz] is
+1 / ``period`` (0.1 … 1000 Hz), a gain has one scalar default for every joint and accepts a
+scalar or one value per joint (dynamic typing), and a limit of 0 means none. :func:`config_from`
+builds the start-up config, :func:`reconfigure` a run-time one, and :func:`make_controller` the
+core for a config. The table loads without a runtime (``worm_common.parameters`` declares it).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 import math
 from typing import Any
 
@@ -18,11 +20,12 @@ from worm_common.parameters import ParameterSpec, plain, specs_for
 from worm_control.config import ControllerConfig
 from worm_control.controller import Controller
 from worm_control.errors import ConfigError
-from worm_description.robot import default_robot
+from worm_description.errors import ParameterError
+from worm_description.robot import default_robot, RobotParameters
 
 
-__all__ = ['GAINS', 'LIMITS', 'RATE_RANGE', 'SPECS', 'build_controller',
-           'config_changes', 'config_value']
+__all__ = ['GAINS', 'LIMITS', 'PARAMETERS', 'RATE_RANGE', 'READ_ONLY', 'config_from',
+           'config_value', 'make_controller', 'reconfigure']
 
 _DEFAULTS = ControllerConfig.create()
 _GAIN = 'scalar (every joint) or one value per joint'
@@ -53,11 +56,13 @@ _DESCRIPTIONS = {
 }
 #: Parameters that are config fields of the same name and default.
 _FIELDS = ('law', 'mode', 'boundary', 'memory', 'stale_timeout', 'use_model', 'joint_names')
+#: Fixed after start-up: the joint set.
+READ_ONLY = ('joint_names',)
 
 
-def _specs() -> tuple[ParameterSpec, ...]:
+def _table() -> tuple[ParameterSpec, ...]:
     rows = {s.name: s for s in specs_for(_DEFAULTS, _DESCRIPTIONS, only=_FIELDS,
-                                         read_only=('joint_names',))}
+                                         read_only=READ_ONLY)}
     rows['rate'] = ParameterSpec('rate', 1.0 / _DEFAULTS.period, _DESCRIPTIONS['rate'],
                                  range=RATE_RANGE)
     for name in GAINS:
@@ -69,7 +74,7 @@ def _specs() -> tuple[ParameterSpec, ...]:
 
 
 #: Every parameter of the controller node, in declaration order.
-SPECS = _specs()
+PARAMETERS = _table()
 
 
 def config_value(name: str, value: Any) -> tuple[str, Any]:
@@ -87,23 +92,48 @@ def config_value(name: str, value: Any) -> tuple[str, Any]:
     return name, value
 
 
-def config_changes(changes: Mapping[str, Any]) -> dict[str, Any]:
-    """Config-field changes for run-time parameter ``changes``; ConfigError if one is refused."""
-    if 'joint_names' in changes:
-        raise ConfigError('joint_names is read-only')
-    return dict(config_value(name, value) for name, value in changes.items())
-
-
-def build_controller(values: Mapping[str, Any]) -> Controller:
-    """
-    The controller for the start-up ``values`` of :data:`SPECS`; ConfigError naming a bad one.
-
-    ``joint_names`` other than the robot's rename the robot's joints (same count for the smc
-    model).
-    """
+def _robot(names: Sequence[str]) -> RobotParameters:
+    """The robot with its joints named ``names``; ConfigError if it has another joint count."""
     robot = default_robot()
-    names = tuple(values['joint_names'])
-    if names != robot.joint_names:
-        robot = robot.with_overrides({'joint_names': names})
+    if tuple(names) == robot.joint_names:
+        return robot
+    try:
+        return robot.with_overrides({'joint_names': list(names)})
+    except ParameterError as err:
+        raise ConfigError(str(err)) from err
+
+
+def config_from(values: Mapping[str, Any]) -> ControllerConfig:
+    """
+    A validated config from parameter values; ConfigError names the bad value.
+
+    ``joint_names`` other than the robot's rename the robot's joints (the same count: the joint
+    limits and the smc model are the robot's).
+    """
+    robot = _robot(values.get('joint_names', default_robot().joint_names))
     fields = dict(config_value(n, v) for n, v in values.items() if n != 'joint_names')
-    return Controller(ControllerConfig.create(robot, **fields), robot)
+    try:
+        return ControllerConfig.create(robot, **fields)
+    except TypeError as err:
+        raise ConfigError(f'bad controller parameter: {err}') from err
+
+
+def reconfigure(config: ControllerConfig, changes: Mapping[str, Any]) -> ControllerConfig:
+    """
+    ``config`` with run-time ``changes``; ConfigError if one is read-only or invalid.
+
+    Only validates: the node hands the result to :meth:`Controller.reconfigure`, which may still
+    refuse it (a law it cannot build).
+    """
+    fixed = [name for name in READ_ONLY if name in changes]
+    if fixed:
+        raise ConfigError(f'parameter(s) {", ".join(fixed)} are read-only at run time')
+    try:
+        return config.with_update(dict(config_value(n, v) for n, v in changes.items()))
+    except TypeError as err:
+        raise ConfigError(f'bad controller parameter: {err}') from err
+
+
+def make_controller(config: ControllerConfig) -> Controller:
+    """The core for ``config``, on the robot with the config's joint names."""
+    return Controller(config, _robot(config.joint_names))

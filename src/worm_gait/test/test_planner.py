@@ -9,8 +9,7 @@ from worm_description.robot import default_robot
 from worm_gait.cycle import plan_cycle
 from worm_gait.errors import GaitParameterError
 from worm_gait.gaits import Direction, pose_a
-from worm_gait.planner import GaitPlanner
-from worm_gait.planner_types import Action, GaitRequest, PlannerState, Setpoint
+from worm_gait.planner import Action, GaitPlanner, GaitRequest, PlannerState, Setpoint
 
 
 ROBOT = default_robot()

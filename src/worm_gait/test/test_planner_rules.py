@@ -7,8 +7,7 @@ import pytest
 from worm_description.health import Level
 from worm_gait.clock import clock_step, ClockStep
 from worm_gait.health import planner_health
-from worm_gait.planner import GaitPlanner
-from worm_gait.planner_types import Action, GaitRequest, PlannerState, PlannerStatus
+from worm_gait.planner import Action, GaitPlanner, GaitRequest, PlannerState, PlannerStatus
 
 
 S = PlannerState

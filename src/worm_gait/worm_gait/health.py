@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from worm_description.health import Health, Level
-from worm_gait.planner_types import PlannerState, PlannerStatus
+from worm_gait.planner import PlannerState, PlannerStatus
 
 
 __all__ = ['HARDWARE_ID', 'NAME', 'planner_health']

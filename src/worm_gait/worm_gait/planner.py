@@ -11,8 +11,8 @@ Rules (docs/gait.md has the full table):
   (a key pose) the planner stops there, HALTED, with the reason.
 - A bad command is refused with the reason (also in ``status().reason``); nothing else changes.
 
-Its values (actions, states, requests, results, setpoints, status) are defined here too; the
-integer values of :class:`Action` and :class:`PlannerState` are those of worm_msgs'
+The planner's values are defined with it: actions, states, requests, results, setpoints and
+status. The integer values of :class:`Action` and :class:`PlannerState` are those of worm_msgs'
 GaitCommand and GaitStatus constants, so the ROS node copies them across unchanged.
 """
 

@@ -1,10 +1,11 @@
 """
 The gait planner node: ``gait/command`` and ``range`` in; ``joint_setpoints``, ``gait/status`` out.
 
-Wiring only: parameters (:mod:`worm_gait.planner_params`) → config → the core
-:class:`~worm_gait.planner.GaitPlanner`, stepped by node-clock differences (so ``use_sim_time``
-works) → messages (:mod:`worm_gait.planner_msgs`). ``start: true`` and the start-up gait's
-parameters run a gait at start-up, so a launch file alone runs one. See docs/gait.md.
+Wiring only: parameters (:mod:`worm_gait.planner_params`) → config
+(:class:`~worm_gait.config.PlannerConfig`) → the core :class:`~worm_gait.planner.GaitPlanner`,
+stepped by node-clock differences (so ``use_sim_time`` works) → messages
+(:mod:`worm_gait.planner_messages`). ``start: true`` and the start-up gait's parameters run a
+gait at start-up, so a launch file alone runs one. See docs/gait.md.
 """
 
 from __future__ import annotations
@@ -18,14 +19,15 @@ from worm_common.parameters import declare, on_change
 from worm_common.refusals import RefusalLog
 from worm_description.health import Health
 from worm_gait.clock import clock_step
+from worm_gait.config import PlannerConfig
 from worm_gait.errors import GaitError
 from worm_gait.health import planner_health
-from worm_gait.planner_msgs import command_line, request_of, setpoint_msg, status_msg
-from worm_gait.planner_params import build, make_planner, PlannerNodeConfig, reconfigure, SPECS
-from worm_gait.planner_types import GaitRequest, PlannerStatus, Setpoint
+from worm_gait.planner import GaitRequest, PlannerStatus, Setpoint
+from worm_gait.planner_messages import command_line, request_of, setpoint_msg, status_msg
+from worm_gait.planner_params import config_from, make_planner, PARAMETERS, rebuilds, reconfigure
 
 
-__all__ = ['PlannerNode', 'PlannerNodeConfig', 'main', 'make_planner', 'planner_health']
+__all__ = ['PlannerNode', 'main']
 
 
 class PlannerNode(ros.Node):
@@ -33,7 +35,7 @@ class PlannerNode(ros.Node):
 
     def __init__(self) -> None:
         super().__init__('planner')
-        self._config: PlannerNodeConfig = declare(self, SPECS, build)
+        self._config: PlannerConfig = declare(self, PARAMETERS, config_from, 'planner parameters')
         self._planner = make_planner(self._config)
         latched = ros.QoSProfile(depth=1, reliability=ros.ReliabilityPolicy.RELIABLE,
                                  durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
@@ -50,7 +52,7 @@ class PlannerNode(ros.Node):
         self._status_timer = self.create_timer(1.0 / self._config.status_rate,
                                                self._publish_status)
         self._diagnostics = Diagnostics(self, self._health)
-        on_change(self, SPECS, self._reconfigure)
+        on_change(self, PARAMETERS, self._reconfigure)
         c = self._config
         self.get_logger().info(f'planner up: {c.rate:g} Hz, {c.trajectory}, joints '
                                f'{list(c.joint_names)}')
@@ -84,13 +86,17 @@ class PlannerNode(ros.Node):
             self._range_refusals.warn(self.get_logger(), reason)
 
     def _reconfigure(self, changes: dict[str, Any]) -> None:
-        config, planner = reconfigure(self._config, changes, self._planner.status().state)
+        """Apply run-time parameter changes, or raise to refuse them (config and core kept)."""
+        config = reconfigure(self._config, changes)
+        planner = self._planner
+        if rebuilds(self._config, config, planner.status().state):
+            planner = make_planner(config)
         if config.rate != self._config.rate:
             self._timer = self._retime(self._timer, config.rate, self._tick)
         if config.status_rate != self._config.status_rate:
             self._status_timer = self._retime(self._status_timer, config.status_rate,
                                               self._publish_status)
-        self._config, self._planner = config, planner or self._planner
+        self._config, self._planner = config, planner
 
     def _retime(self, timer: Any, rate: float, callback: Callable[[], None]) -> Any:
         self.destroy_timer(timer)

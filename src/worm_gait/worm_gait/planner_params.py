@@ -1,72 +1,28 @@
 """
-The planner node's parameters: :class:`PlannerNodeConfig` and its table, written once.
+The planner node's parameter table and how its values become a validated config (no ROS import).
 
-Each parameter is a field of the frozen config (its default) and a line of
-:data:`DESCRIPTIONS`; :data:`SPECS` is built over them. No ROS import: the node declares the
-table with ``worm_common.parameters.declare`` and routes updates through :func:`reconfigure`,
-which keeps the rule that the parameters rebuilding the core change only while it is IDLE.
+:data:`PARAMETERS` is the one place the node's parameters are declared: one row per
+:class:`~worm_gait.config.PlannerConfig` field, its default taken from the dataclass, its
+description from :data:`DESCRIPTIONS`; the start-up gait is read-only. :func:`config_from` builds
+the start-up config, :func:`reconfigure` a run-time one, and :func:`make_planner` the core for a
+config. The parameters that rebuild the core change only while it is IDLE (:func:`rebuilds`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, fields, replace
-import math
+from dataclasses import fields, replace
 from typing import Any
 
 from worm_common.parameters import specs_for
-from worm_description.checks import check_joint_names, check_rate
 from worm_description.robot import default_robot
+from worm_gait.config import PlannerConfig, PROFILES, TRANSITIONS
 from worm_gait.errors import GaitParameterError
-from worm_gait.planner import GaitPlanner
-from worm_gait.planner_types import Action, GaitRequest, PlannerState
-from worm_gait.trajectory import Profile
-from worm_gait.transitions import Transition
+from worm_gait.planner import GaitPlanner, PlannerState
 
 
-__all__ = ['DESCRIPTIONS', 'PlannerNodeConfig', 'READ_ONLY', 'REBUILD', 'SPECS', 'build',
-           'make_planner', 'reconfigure']
-
-_PROFILES = {'cubic': Profile.CUBIC, 'quintic': Profile.QUINTIC}
-_TRANSITIONS = {'joint': Transition.JOINT, 'anchored': Transition.ANCHORED}
-
-
-@dataclass(frozen=True)
-class PlannerNodeConfig:
-    """The node's parameters; ``__post_init__`` raises GaitParameterError naming a bad value."""
-
-    rate: float = 50.0
-    status_rate: float = 5.0
-    joint_names: tuple[str, ...] = default_robot().joint_names
-    trajectory: str = 'cubic'
-    transition: str = 'joint'
-    stop_time: float = 1.0
-    start: bool = False
-    step_length: float = 0.02
-    phase_time: float = 1.0
-    cycles: int = 0
-    direction: int = 1
-    stop_distance: float = 0.0
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, 'joint_names', tuple(self.joint_names))
-        check_rate('rate', self.rate, 1000.0, GaitParameterError)
-        check_rate('status_rate', self.status_rate, 100.0, GaitParameterError)
-        check_joint_names(self.joint_names, GaitParameterError)
-        if self.trajectory not in _PROFILES:
-            raise GaitParameterError(
-                f'trajectory {self.trajectory!r} must be one of {", ".join(_PROFILES)}')
-        if self.transition not in _TRANSITIONS:
-            raise GaitParameterError(
-                f'transition {self.transition!r} must be one of {", ".join(_TRANSITIONS)}')
-        if not (math.isfinite(self.stop_time) and self.stop_time > 0):
-            raise GaitParameterError(f'stop_time {self.stop_time} s must be finite and > 0')
-
-    def startup_request(self) -> GaitRequest:
-        """The START command the start-up parameters describe (the core validates it)."""
-        return GaitRequest(Action.START, self.step_length, self.phase_time, self.cycles,
-                           self.direction, self.stop_distance)
-
+__all__ = ['DESCRIPTIONS', 'PARAMETERS', 'READ_ONLY', 'REBUILD', 'config_from', 'make_planner',
+           'rebuilds', 'reconfigure']
 
 DESCRIPTIONS = {
     'rate': 'joint_setpoints publishing rate [Hz], (0, 1000]',
@@ -87,33 +43,50 @@ DESCRIPTIONS = {
 READ_ONLY = ('start', 'step_length', 'phase_time', 'cycles', 'direction', 'stop_distance')
 #: Parameters that rebuild the core; they may change only while the planner is IDLE.
 REBUILD = ('joint_names', 'trajectory', 'transition', 'stop_time')
-SPECS = specs_for(PlannerNodeConfig(), DESCRIPTIONS, read_only=READ_ONLY)
+#: Every parameter, in PlannerConfig order, with its default.
+PARAMETERS = specs_for(PlannerConfig(), DESCRIPTIONS, read_only=READ_ONLY)
 
 
-def build(values: Mapping[str, Any]) -> PlannerNodeConfig:
-    """The config of the declared values (GaitParameterError names a bad one)."""
-    return PlannerNodeConfig(**{f.name: values[f.name] for f in fields(PlannerNodeConfig)
-                                if f.name in values})
+def config_from(values: Mapping[str, Any]) -> PlannerConfig:
+    """A validated config from parameter values; GaitParameterError names the bad value."""
+    given = {f.name: values[f.name] for f in fields(PlannerConfig) if f.name in values}
+    try:
+        return PlannerConfig(**given)
+    except TypeError as err:
+        raise GaitParameterError(f'bad planner parameter: {err}') from err
 
 
-def make_planner(config: PlannerNodeConfig) -> GaitPlanner:
+def reconfigure(config: PlannerConfig, changes: Mapping[str, Any]) -> PlannerConfig:
+    """
+    ``config`` with run-time ``changes``; GaitParameterError if one is read-only or invalid.
+
+    Only validates: whether the new config may rebuild the core now is :func:`rebuilds`.
+    """
+    fixed = [name for name in READ_ONLY if name in changes]
+    if fixed:
+        raise GaitParameterError(f'parameter(s) {", ".join(fixed)} are read-only at run time '
+                                 '(gait/command starts gaits)')
+    try:
+        return replace(config, **changes)
+    except TypeError as err:
+        raise GaitParameterError(f'bad planner parameter: {err}') from err
+
+
+def rebuilds(old: PlannerConfig, new: PlannerConfig, state: PlannerState) -> bool:
+    """
+    Whether ``new`` changes a parameter that rebuilds the core (:data:`REBUILD`).
+
+    Raises GaitParameterError if it does while ``state`` is not IDLE: the update is refused.
+    """
+    changed = [name for name in REBUILD if getattr(new, name) != getattr(old, name)]
+    if changed and state is not PlannerState.IDLE:
+        raise GaitParameterError(f'{", ".join(changed)} can change only while the '
+                                 f'planner is IDLE; it is {state.name}')
+    return bool(changed)
+
+
+def make_planner(config: PlannerConfig) -> GaitPlanner:
     """The core for ``config``; ParameterError if the joint names do not fit the robot."""
     robot = default_robot().with_overrides({'joint_names': list(config.joint_names)})
-    return GaitPlanner(robot, _PROFILES[config.trajectory], config.stop_time,
-                       _TRANSITIONS[config.transition])
-
-
-def reconfigure(config: PlannerNodeConfig, changes: Mapping[str, Any],
-                state: PlannerState) -> tuple[PlannerNodeConfig, GaitPlanner | None]:
-    """
-    ``config`` with ``changes``, and the new core if they rebuild it (else None).
-
-    Raises GaitParameterError for a bad value or for a rebuild unless ``state`` is IDLE, and
-    ParameterError if the joint names do not fit the robot: the update is then refused.
-    """
-    new = replace(config, **changes)
-    rebuild = [n for n in REBUILD if getattr(new, n) != getattr(config, n)]
-    if rebuild and state is not PlannerState.IDLE:
-        raise GaitParameterError(f'{", ".join(rebuild)} can change only while the '
-                                 f'planner is IDLE; it is {state.name}')
-    return new, (make_planner(new) if rebuild else None)
+    return GaitPlanner(robot, PROFILES[config.trajectory], config.stop_time,
+                       TRANSITIONS[config.transition])

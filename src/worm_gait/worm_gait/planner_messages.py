@@ -11,13 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from worm_common.stamps import stamp_header
-from worm_gait.planner_types import (
-    Action,
-    CommandResult,
-    GaitRequest,
-    PlannerStatus,
-    Setpoint,
-)
+from worm_gait.planner import Action, CommandResult, GaitRequest, PlannerStatus, Setpoint
 
 
 __all__ = ['command_line', 'request_of', 'setpoint_msg', 'status_msg']

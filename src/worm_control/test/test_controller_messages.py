@@ -6,7 +6,7 @@ import numpy as np
 
 from worm_control.config import ControllerConfig
 from worm_control.controller import Controller
-from worm_control.controller_msgs import command_msg, state_msg
+from worm_control.controller_messages import command_msg, state_msg
 from worm_description.robot import default_robot
 
 

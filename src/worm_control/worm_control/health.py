@@ -1,11 +1,9 @@
 """
-The rules the controller node applies around the core: which stamp to trust, and its health.
+The controller's health rules (pure): the control loop's status and its ``/diagnostics`` record.
 
-Pure and clock-free like the core: times are seconds from the node's clock. ``trusted_stamp``
-picks the time an input is taken at; ``status_after`` / ``failed_status`` track the one-line
-status of the control loop from each update; ``control_health`` is the ``/diagnostics`` rule
-(the diagnostic_updater pattern: a pure function returning a :class:`Health`). The clock-jump
-rule is :meth:`worm_control.controller.Controller.observe_clock` (it resets the core).
+Clock-free like the core: ``status_after`` / ``failed_status`` track the one-line status of the
+control loop from each update; ``control_health`` is the ``/diagnostics`` rule (the
+diagnostic_updater pattern: a pure function returning a :class:`Health`).
 """
 
 from __future__ import annotations
@@ -17,26 +15,7 @@ from worm_control.controller import ControlOutput
 from worm_description.health import Health, Level
 
 
-__all__ = ['STAMP_LEAD', 'STAMP_TRUST', 'STARTING', 'Status', 'control_health',
-           'failed_status', 'status_after', 'trusted_stamp']
-
-#: Header stamps older than this against the node clock are not trusted [s].
-STAMP_TRUST = 1.0
-#: Header stamps at most this far ahead of the node clock are trusted [s] (rounding, not skew).
-STAMP_LEAD = 1e-3
-
-
-def trusted_stamp(stamped: float, now: float, trust: float = STAMP_TRUST) -> float:
-    """
-    The time an input is taken at: its header stamp ``stamped``, else the receive time ``now``.
-
-    The stamp is the sample time (the bus stamps at the read). A stamp of zero (not stamped),
-    ahead of ``now`` or more than ``trust`` seconds behind it comes from another clock (a sim
-    publishing its own time to a wall-clock node): ``now`` is used instead.
-    """
-    if stamped > 0.0 and now - trust < stamped <= now + STAMP_LEAD:
-        return stamped
-    return now
+__all__ = ['STARTING', 'Status', 'control_health', 'failed_status', 'status_after']
 
 
 @dataclass(frozen=True)

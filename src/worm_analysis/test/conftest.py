@@ -132,3 +132,10 @@ def synthetic_bag(tmp_path):
 def planted():
     """The Run class, to plant other values."""
     return Run
+
+
+@pytest.fixture
+def bag_kit():
+    """Synthetic-run pieces: ``Run``, ``messages(run, rng)``, ``write_bag(path, msgs)``."""
+    from types import SimpleNamespace
+    return SimpleNamespace(Run=Run, messages=messages, write_bag=write_bag)

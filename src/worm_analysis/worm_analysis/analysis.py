@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 from worm_analysis.compare import compare_joints, controller_metrics, displacement_per_cycle
-from worm_analysis.errors import NotEnoughDataError
+from worm_analysis.errors import CompareOptionError, NotEnoughDataError
 from worm_analysis.loop_health import DIAGNOSTICS, twin_loop
 from worm_analysis.report import Report
 from worm_bag.reader import (
@@ -17,6 +18,7 @@ from worm_bag.reader import (
     odom_series,
     ODOMETRY,
     read_bag,
+    skipped_text,
 )
 
 
@@ -33,6 +35,16 @@ class CompareOptions:
     gait_status: str = '/worm/gait/status'
     controller_state: str = '/worm/controller/state'
     max_lag: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.max_lag) and self.max_lag > 0):
+            raise CompareOptionError(f'max_lag {self.max_lag!r}: expected a positive number of '
+                                     'seconds')
+        for name in ('topic_a', 'topic_b', 'odom', 'gait_status', 'controller_state'):
+            topic = getattr(self, name)
+            if topic is not None and not str(topic).startswith('/'):
+                raise CompareOptionError(f'{name} {topic!r}: expected an absolute topic name '
+                                         '(starting with /)')
 
     def topics(self, two_bags: bool) -> tuple[str, str]:
         """A and b: hardware vs twin in one bag, or the same topic in two runs."""
@@ -59,6 +71,12 @@ def build_report(bag_a: str, bag_b: str | None = None,
                             relative_time=bag_b is not None)
     runs = {'a': data_a} if bag_b is None else {'a': data_a, 'b': data_b}
     notes: list[str] = []
+    skipped: dict[str, dict[str, int]] = {}
+    for data, joint in ((data_a, series_a), (data_b, series_b)):
+        if joint.skipped:
+            skipped[f'{data.path}:{joint.topic}'] = {**joint.skipped, 'total': joint.total}
+            notes.append(f'{data.path}: {joint.topic}: '
+                         f'{skipped_text(joint.skipped, joint.total)}')
     displacement, controllers = {}, {}
     for label, data in runs.items():
         if data.has(options.odom, ODOMETRY):
@@ -74,6 +92,11 @@ def build_report(bag_a: str, bag_b: str | None = None,
         if data.has(options.controller_state, CONTROLLER_STATE):
             metrics = []
             for series in controller_series(data, options.controller_state):
+                if series.skipped:
+                    skipped[f'{data.path}:{series.topic}:{series.law}'] = {
+                        **series.skipped, 'total': series.total}
+                    notes.append(f'{data.path}: {series.topic} ({series.law}): '
+                                 f'{skipped_text(series.skipped, series.total)}')
                 try:
                     metrics.append(controller_metrics(series))
                 except NotEnoughDataError as err:
@@ -85,4 +108,5 @@ def build_report(bag_a: str, bag_b: str | None = None,
     twin = {label: loop for label, data in runs.items()
             if (loop := twin_loop(data)) is not None}
     bags = (bag_a,) if bag_b is None else (bag_a, bag_b)
-    return Report(bags, a_topic, b_topic, joints, displacement, controllers, tuple(notes), twin)
+    return Report(bags, a_topic, b_topic, joints, displacement, controllers, tuple(notes), twin,
+                  skipped)

@@ -30,6 +30,8 @@ class Report:
     notes: tuple[str, ...] = ()
     #: The twin's loop health per bag label, where the bag holds its /diagnostics.
     twin: dict[str, TwinLoop] = field(default_factory=dict)
+    #: Malformed samples left out: ``bag:topic[:law]`` -> reason -> count, and ``total``.
+    skipped: dict[str, dict[str, int]] = field(default_factory=dict)
 
     @property
     def twin_problem(self) -> str:
@@ -98,6 +100,7 @@ def to_dict(report: Report) -> dict[str, Any]:
         'joints': _joints_dict(report.joints) if report.joints else None,
         'displacement': {k: _disp_dict(v) for k, v in report.displacement.items()},
         'controllers': {k: [_ctrl_dict(c) for c in v] for k, v in report.controllers.items()},
+        'skipped_samples': report.skipped,
         'notes': list(report.notes),
     }
 

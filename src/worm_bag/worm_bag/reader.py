@@ -5,11 +5,15 @@ Bags from ``ros2 bag record`` (sqlite3 or mcap, Jazzy metadata) and from our rec
 with rosbags' AnyReader; definitions stored in the bag win, the Jazzy + worm_msgs type store
 is the fallback. Time of a sample is its header stamp when every message has one, else the
 bag's receive time; ``time_source`` says which.
+
+A malformed sample (names and values of different lengths, a joint missing, a value that is not
+finite) is skipped and counted by reason in the series' ``skipped``: it never becomes a number.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +26,8 @@ from worm_common.stamps import stamp_seconds
 from worm_dds.typestore import typestore
 
 
-__all__ = ['BagData', 'ControllerSeries', 'GaitSeries', 'JointSeries', 'OdomSeries', 'read_bag']
+__all__ = ['BagData', 'ControllerSeries', 'GaitSeries', 'JointSeries', 'OdomSeries', 'read_bag',
+           'skipped_text']
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 ODOMETRY = 'nav_msgs/msg/Odometry'
@@ -39,6 +44,10 @@ class JointSeries:
     names: tuple[str, ...]
     position: np.ndarray
     time_source: str
+    #: Samples left out, by reason (see the module docstring).
+    skipped: dict[str, int] = field(default_factory=dict)
+    #: Samples read, the skipped ones included.
+    total: int = 0
 
 
 @dataclass(frozen=True)
@@ -74,6 +83,8 @@ class ControllerSeries:
     desired: np.ndarray
     measured: np.ndarray
     error: np.ndarray
+    skipped: dict[str, int] = field(default_factory=dict)
+    total: int = 0
 
 
 @dataclass(frozen=True)
@@ -107,6 +118,7 @@ def read_bag(path: str | Path, topics: set[str]) -> BagData:
     path = Path(path)
     if not path.exists():
         raise BagReadError(f'bag {path} does not exist')
+    types: dict[str, str] = {}
     try:
         with AnyReader([path], default_typestore=typestore()) as reader:
             types = {c.topic: c.msgtype for c in reader.connections}
@@ -116,9 +128,28 @@ def read_bag(path: str | Path, topics: set[str]) -> BagData:
             # all); ``require`` then says which topics the bag has.
             for conn, stamp, raw in reader.messages(connections=wanted) if wanted else ():
                 messages[conn.topic].append((stamp, reader.deserialize(raw, conn.msgtype)))
-    except (AnyReaderError, ReaderError, OSError, KeyError, ValueError) as err:
-        raise BagReadError(f'cannot read bag {path}: {err}') from err
+    except KeyError as err:   # rosbags: a type with no definition, in the bag or the store
+        name = str(err.args[0]) if err.args else ''
+        users = sorted(t for t, m in types.items() if m == name)
+        where = f' (topic {", ".join(users)})' if users else ''
+        raise BagReadError(f'cannot read bag {path}: message type {name!r}{where} has no '
+                           'definition in the bag, in Jazzy or in worm_msgs') from err
+    except (AnyReaderError, ReaderError, OSError, ValueError) as err:
+        raise BagReadError(f'cannot read bag {path}: {_one_line(err)}') from err
     return BagData(str(path), types, messages)
+
+
+def _one_line(err: Exception) -> str:
+    """Rosbags' error text on one line: YAML errors span several, with a caret drawing."""
+    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
+    text = lines[0] if lines else type(err).__name__
+    for line in lines[1:]:
+        if line.startswith('in "') and 'line' in line:   # where YAML stopped: keep it
+            text += f' ({line.split(",", 1)[1].strip().rstrip(":")})'
+            break
+        if not line.startswith('^'):
+            text += f': {line}'
+    return text
 
 
 def _times(msgs: list[tuple[int, Any]]) -> tuple[np.ndarray, str]:
@@ -137,16 +168,48 @@ def _by_name(names: tuple[str, ...], msg_names: list[str], values: Any) -> np.nd
     return row
 
 
+def _row(names: tuple[str, ...], msg_names: list[str], values: Any) -> tuple[np.ndarray | None,
+                                                                            str]:
+    """The values of ``names`` from one sample, or None and why the sample is malformed."""
+    if len(values) != len(msg_names):
+        return None, 'names and values differ in length'
+    if not set(names) <= set(msg_names):
+        return None, 'a joint missing'
+    row = _by_name(names, msg_names, values)
+    if not np.all(np.isfinite(row)):
+        return None, 'a value not finite'
+    return row, ''
+
+
+def skipped_text(skipped: dict[str, int], total: int) -> str:
+    """``3 of 120 samples skipped (2 names and values differ in length, 1 a value not finite)``."""
+    n = sum(skipped.values())
+    reasons = ', '.join(f'{count} {why}' for why, count in sorted(skipped.items()))
+    return f'{n} of {total} samples skipped ({reasons})'
+
+
 def joint_series(bag: BagData, topic: str) -> JointSeries:
-    """Positions of ``topic`` by joint name (first message's order); NaN where absent."""
+    """Positions of ``topic`` by joint name (first message's order); malformed samples skipped."""
     msgs = bag.require(topic, JOINT_STATE)
     names = tuple(msgs[0][1].name)
     if not names:
         raise MessageTypeError(f'topic {topic} in bag {bag.path}: first message names no joint')
-    t, source = _times(msgs)
-    pos = np.vstack([_by_name(names, list(m.name), m.position) for _, m in msgs])
+    skipped: Counter[str] = Counter()
+    kept, rows = [], []
+    for stamp, m in msgs:
+        row, why = _row(names, list(m.name), list(m.position))
+        if row is None:
+            skipped[why] += 1
+            continue
+        kept.append((stamp, m))
+        rows.append(row)
+    if not kept:
+        raise MessageTypeError(f'topic {topic} in bag {bag.path} has no usable sample: '
+                               f'{skipped_text(dict(skipped), len(msgs))}')
+    t, source = _times(kept)
+    pos = np.vstack(rows)
     order = np.argsort(t, kind='stable')
-    return JointSeries(topic, t[order], names, pos[order], source)
+    return JointSeries(topic, t[order], names, pos[order], source, dict(skipped), len(msgs))
 
 
 def odom_series(bag: BagData, topic: str) -> OdomSeries:
@@ -176,14 +239,28 @@ def gait_series(bag: BagData, topic: str) -> GaitSeries:
 def controller_series(bag: BagData, topic: str) -> list[ControllerSeries]:
     """One series per control law found on ``topic``, in order of first appearance."""
     msgs = bag.require(topic, CONTROLLER_STATE)
-    t_all, _ = _times(msgs)
     laws = list(dict.fromkeys(m.law for _, m in msgs))
     out = []
     for law in laws:
-        idx = [k for k, (_, m) in enumerate(msgs) if m.law == law]
-        names = tuple(msgs[idx[0]][1].name)
-        rows = [msgs[k][1] for k in idx]
-        fields = [np.vstack([_by_name(names, list(m.name), getattr(m, f)) for m in rows])
-                  for f in ('desired', 'measured', 'error')]
-        out.append(ControllerSeries(topic, law, t_all[idx], names, *fields))
+        of_law = [(stamp, m) for stamp, m in msgs if m.law == law]
+        names = tuple(of_law[0][1].name)
+        skipped: Counter[str] = Counter()
+        kept: list[tuple[int, Any]] = []
+        rows: list[list[np.ndarray]] = []
+        for stamp, m in of_law:
+            fields = [_row(names, list(m.name), list(getattr(m, f)))
+                      for f in ('desired', 'measured', 'error')]
+            values = [r for r, _ in fields if r is not None]
+            if len(values) < len(fields):
+                skipped[next(w for r, w in fields if r is None)] += 1
+                continue
+            kept.append((stamp, m))
+            rows.append(values)
+        if not kept:
+            raise MessageTypeError(f'topic {topic} in bag {bag.path}, law {law}: no usable '
+                                   f'sample: {skipped_text(dict(skipped), len(of_law))}')
+        t, _ = _times(kept)
+        desired, measured, error = (np.vstack([r[k] for r in rows]) for k in range(3))
+        out.append(ControllerSeries(topic, law, t, names, desired, measured, error,
+                                    dict(skipped), len(of_law)))
     return out

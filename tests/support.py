@@ -70,7 +70,7 @@ def executable(name: str, package: str | None = None) -> str:
     return shutil.which(name) or name
 
 
-WORM = executable('worm', 'worm_common')
+WORM = executable('worm', 'worm_cli')
 
 
 def _src_test_module(name: str) -> Any:

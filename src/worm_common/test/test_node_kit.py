@@ -10,6 +10,7 @@ import pytest
 
 from worm_common import ros
 from worm_common.diagnostics import diagnostic_array
+from worm_common.errors import StartRefusedError
 from worm_common.parameters import declare, on_change, ParameterSpec, plain, ros_value, specs_for
 from worm_common.stamps import stamp_header, stamp_ns, stamp_seconds
 from worm_description.errors import ParameterError
@@ -76,8 +77,9 @@ def test_declare_builds_the_config_from_overrides(node) -> None:
 
 @pytest.mark.parametrize('node', [['--ros-args', '-p', 'rate:=500.0']], indirect=True)
 def test_declare_refuses_a_bad_start_up_value_naming_it(node) -> None:
-    with pytest.raises(ParameterError, match=r'rate 500.0 Hz must be in \(0, 100\]'):
+    with pytest.raises(StartRefusedError, match=r'rate 500.0 Hz must be in \(0, 100\]') as err:
         declare(node, specs_for(Config(), DESCRIPTIONS), build)
+    assert isinstance(err.value.__cause__, ParameterError)
 
 
 def test_range_and_read_only_are_enforced_by_the_runtime(node) -> None:

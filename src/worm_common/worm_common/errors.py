@@ -3,7 +3,8 @@
 from worm_description.errors import ParameterError, WormError
 
 
-__all__ = ['WormError', 'ParameterError', 'InterfaceError', 'RuntimeBackendError']
+__all__ = ['WormError', 'ParameterError', 'InterfaceError', 'RuntimeBackendError',
+           'StartRefusedError']
 
 
 class RuntimeBackendError(WormError):
@@ -12,3 +13,7 @@ class RuntimeBackendError(WormError):
 
 class InterfaceError(WormError):
     """A message type is unknown or its definition cannot be loaded."""
+
+
+class StartRefusedError(WormError):
+    """A node refused to start and logged FATAL with the cause: it ends with 1, no traceback."""

@@ -11,6 +11,8 @@ then ``destroy_node()`` and ``try_shutdown()``. Additions, each found running un
 - A second KeyboardInterrupt that lands before the first was handled ends the node with 0 once
   its shutdown ran.
 - An error raised after the context shut down (a publish racing SIGTERM) ends the node quietly.
+- A node that refuses to start (StartRefusedError: it logged FATAL with the cause) ends with 1
+  and no traceback after that line.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from worm_common import ros
+from worm_common.errors import StartRefusedError
 from worm_common.startup import ignore_stop_signals
 
 
@@ -46,7 +49,7 @@ def _run(make_node: Callable[[], Any], refused: tuple[type[BaseException], ...])
             executor.spin_once(timeout_sec=ros.WAKE_S)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         pass
-    except refused:
+    except (StartRefusedError, *refused):  # type: ignore[misc]  # a tuple built at run time
         code = 1        # the node logged why (e.g. a start-up parameter it refuses)
     except Exception:
         if ros.ok():

@@ -16,6 +16,7 @@ from dataclasses import dataclass, fields, is_dataclass
 from enum import Enum
 from typing import Any, TypeVar
 
+from worm_common.errors import StartRefusedError
 from worm_description.errors import WormError
 
 
@@ -100,16 +101,25 @@ def declare(node: Any, specs: Sequence[ParameterSpec], build: Callable[[dict[str
     """
     Declare every row on ``node``, then build the config from the values given at start-up.
 
-    A value the builder refuses is logged as fatal, naming it, and re-raised: the node does not
-    start with a configuration it cannot honour.
+    A value the builder refuses is logged as fatal, naming it, and raised as StartRefusedError
+    (the builder's error its cause): the node does not start with a configuration it cannot
+    honour, and ``node_main.spin_node`` ends it with 1 and no traceback.
     """
-    values = {s.name: plain(node.declare_parameter(s.name, s.default, s.descriptor()).value)
-              for s in specs}
     try:
+        # The runtime refuses an override of the wrong type or out of its range here (rclpy's
+        # InvalidParameterTypeException, InvalidParameterValueException: ValueError and kin).
+        values = {s.name: plain(node.declare_parameter(s.name, s.default, s.descriptor()).value)
+                  for s in specs}
         return build(values)
-    except REFUSALS as err:
+    except (*REFUSALS, *_declare_refusals()) as err:
         node.get_logger().fatal(f'invalid {what}: {err}')
-        raise
+        raise StartRefusedError(f'invalid {what}: {err}') from err
+
+
+def _declare_refusals() -> tuple[type[Exception], ...]:
+    """The runtime's exceptions for an override it refuses at declaration."""
+    from worm_common import ros
+    return tuple(ros.PARAMETER_REFUSALS)
 
 
 def on_change(node: Any, specs: Sequence[ParameterSpec],

@@ -34,7 +34,8 @@ from worm_common.errors import RuntimeBackendError
 
 
 __all__ = [
-    'BACKEND', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy', 'ExternalShutdownException',
+    'BACKEND', 'PARAMETER_REFUSALS', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy',
+    'ExternalShutdownException',
     'FloatingPointRange', 'GraphWaiter', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
     'SetParametersResult', 'SingleThreadedExecutor', 'Time', 'WAKE_S', 'executor_name', 'init',
@@ -48,6 +49,9 @@ __all__ = [
 #: EventsExecutor (rclpy 7.1.6) runs no timer in a ``spin()`` or in a ``spin_once()`` without a
 #: timeout: it blocks for ever there, deaf to shutdown too. Spin it in slices of this.
 WAKE_S = 0.5
+
+#: What ``declare_parameter`` raises for an override it refuses (wrong type, out of range).
+PARAMETER_REFUSALS: tuple[type[Exception], ...]
 
 #: Interface packages the nodes need beside rclpy (PyPI's rclpy has neither: ./dev builds them).
 RCLPY_INTERFACES = ('worm_msgs', 'tf2_msgs')
@@ -154,6 +158,8 @@ if TYPE_CHECKING or BACKEND != 'rclpy':
     from worm_dds.parameter import (
         FloatingPointRange,
         IntegerRange,
+        InvalidParameterTypeException,
+        InvalidParameterValueException,
         Parameter,
         ParameterDescriptor,
         ParameterType,
@@ -198,6 +204,7 @@ else:
     from rclpy import ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
     from rclpy.clock import Clock, ClockType
     from rclpy.duration import Duration
+    from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -269,3 +276,6 @@ else:
             return SingleThreadedExecutor()
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()
+
+
+PARAMETER_REFUSALS = (InvalidParameterTypeException, InvalidParameterValueException)

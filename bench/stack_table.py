@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from worm_sim.twin_params import NodeSettings
+from worm_sim.config import TwinConfig
 
 
 #: Configured rates [Hz] of the topics the targets name: the twin node's default publish rate,
 #: the bus node's 50 Hz cycle.
-RATES = {'/worm/twin/joint_states': NodeSettings().publish_rate, '/worm/joint_states': 50.0}
+RATES = {'/worm/twin/joint_states': TwinConfig().publish_rate, '/worm/joint_states': 50.0}
 
 
 def _row(name: str, value: str, target: str, ok: bool | None) -> None:

@@ -12,7 +12,7 @@ from tests.support import ProcessGroup
 from worm_analysis.loop_health import DIAGNOSTICS, MIN_REAL_TIME_FACTOR, twin_loop
 from worm_bag.reader import read_bag
 from worm_dds.typestore import typestore
-from worm_sim.twin_params import NodeSettings
+from worm_sim.config import TwinConfig
 
 
 #: Joint tracking error bound (RMS over all joints of twin vs hardware, and controller) [deg].
@@ -67,7 +67,7 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
     assert not missing, f'topics missing from the bag: {sorted(missing)}'
     # The twin published at its rate: over the whole run, at least 95 % of the samples due.
     twin_rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
-    assert twin_rate >= 0.95 * NodeSettings().publish_rate, f'twin at {twin_rate:.1f} Hz'
+    assert twin_rate >= 0.95 * TwinConfig().publish_rate, f'twin at {twin_rate:.1f} Hz'
     # The recorder had the hardware's joint states from the gait's start (the bus reads 50 Hz).
     gait_rate = in_gait / ((running[-1] - running[0]) * 1e-9)
     assert gait_rate >= 0.95 * 50.0, f'joint_states in the bag at {gait_rate:.1f} Hz in the gait'

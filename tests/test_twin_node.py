@@ -15,9 +15,10 @@ import pytest
 from tests.support import Proc, ProcessGroup, wait_record
 from worm_common import ros
 from worm_sim.errors import CommandError, SimConfigError
-from worm_sim.twin_loop import loop_health, TickLoop
-from worm_sim.twin_msgs import joint_vector
-from worm_sim.twin_params import build
+from worm_sim.health import loop_health
+from worm_sim.twin_loop import TickLoop
+from worm_sim.twin_messages import joint_vector
+from worm_sim.twin_params import config_from
 
 
 NODES = Path(__file__).parent / 'nodes'
@@ -224,11 +225,13 @@ def test_real_time_loop_reanchors_when_the_clock_jumps_back() -> None:
 
 
 def test_fast_loop_runs_one_publish_period_per_tick_and_reports_its_factor() -> None:
-    wall = iter([0.0, 0.0, 0.5])     # construction, first tick, window
-    loop = TickLoop(1000.0, 100.0, real_time=False, wall=lambda: next(wall), cpu=lambda: 0.0)
+    wall = [0.0]
+    loop = TickLoop(1000.0, 100.0, real_time=False, wall=lambda: wall[0], cpu=lambda: 0.0)
     for _ in range(10):
-        loop.done(loop.steps_due(0.0), 0.01)
-    stats = loop.window()
+        steps = loop.steps_due(0.0)
+        wall[0] += 0.05                  # each tick takes 50 ms of wall time
+        loop.done(steps, 0.01)
+    stats = loop.stats()
     assert stats.sim_time == pytest.approx(0.1) and stats.real_time_factor == pytest.approx(0.2)
     level, message, _ = loop_health(stats, real_time=False)
     assert level == 0 and 'real-time factor 0.20' in message
@@ -258,34 +261,33 @@ def test_joint_vector_reorders_by_name_and_refuses_bad_messages() -> None:
 ])
 def test_bad_parameters_are_refused_naming_the_value(values: dict[str, Any], match: str) -> None:
     with pytest.raises(SimConfigError, match=match):
-        build(values)
+        config_from(values)
 
 
 def test_surface_accepts_a_number_as_text_and_scene_inline_yaml() -> None:
-    _, config, _ = build({'surface': '0.35', 'scene': '{walls: [{x: 0.5}]}'})
+    config = config_from({'surface': '0.35', 'scene': '{walls: [{x: 0.5}]}'})
     assert config.surface == 0.35 and config.scene.obstacles[0].name == 'wall_0'
 
 
-def test_real_time_factor_is_taken_between_ticks_so_the_window_phase_does_not_enter() -> None:
-    wall = iter([0.0, 0.0, 1.0075, 2.0031])   # construction, first tick, two windows
-    loop = TickLoop(500.0, 100.0, wall=lambda: next(wall), cpu=lambda: 0.0)
+def test_real_time_factor_is_taken_between_ticks_so_the_read_phase_does_not_enter() -> None:
+    loop = TickLoop(500.0, 100.0, window=1.0, wall=lambda: 0.0, cpu=lambda: 0.0)
     now = 100.0
     for k in range(201):                      # ticks every 10 ms, 2 ms late at random
         t = now + 0.01 * k + (0.002 if k % 7 == 3 else 0.0)
         loop.done(loop.steps_due(t), 0.001)
         if k == 100:
-            first = loop.window()
-    second = loop.window()
+            first = loop.stats(t + 0.0075)    # read 7.5 ms after the tick
+    second = loop.stats(t + 0.0031)
     assert first.real_time_factor == pytest.approx(1.0, abs=0.003)
     assert second.real_time_factor == pytest.approx(1.0, abs=0.003)
 
 
 def test_a_window_with_dropped_time_or_no_tick_has_a_real_time_factor_below_one() -> None:
-    wall = iter([0.0, 0.0, 1.0, 2.0])
-    loop = TickLoop(500.0, 100.0, max_catch_up=0.1, wall=lambda: next(wall), cpu=lambda: 0.0)
+    loop = TickLoop(500.0, 100.0, max_catch_up=0.1, window=1.0, wall=lambda: 0.0,
+                    cpu=lambda: 0.0)
     loop.done(loop.steps_due(0.0), 0.0)
     loop.done(loop.steps_due(0.5), 0.4)       # two stalls of 0.5 s: 0.4 s dropped in each
     loop.done(loop.steps_due(1.0), 0.0)
-    stats = loop.window()
+    stats = loop.stats(1.0)
     assert stats.dropped == pytest.approx(0.8) and stats.real_time_factor == pytest.approx(0.2)
-    assert loop.window().real_time_factor == 0.0          # no tick at all in this window
+    assert loop.stats(2.0).real_time_factor == 0.0        # no tick at all in this window

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from worm_description.health import Level
-from worm_sim.divergence import divergence_health, DivergenceMonitor, estimate_lag
+from worm_sim.divergence import DivergenceMonitor, estimate_lag
 from worm_sim.errors import SimConfigError
 
 
@@ -19,12 +19,6 @@ def test_monitor_keeps_only_the_window() -> None:
         report = mon.update(0.5 * k, [0, 0], [1.0 if k < 5 else 0.0, 0])
     assert report.samples == 3
     assert report.rms_all == 0.0 and report.level is Level.OK
-
-
-def test_health_is_stale_without_samples_and_warns_above_threshold() -> None:
-    assert divergence_health(0, 0, 0.1, 0)[0] is Level.STALE
-    level, message, values = divergence_health(0.2, 0.3, 0.1, 5)
-    assert level is Level.WARN and '0.2000' in message and values['samples'] == '5'
 
 
 def test_monitor_refuses_bad_settings_and_sizes() -> None:

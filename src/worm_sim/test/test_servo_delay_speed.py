@@ -8,7 +8,7 @@ import pytest
 from worm_sim.config import TwinConfig
 from worm_sim.errors import SimConfigError
 from worm_sim.twin import TwinCore
-from worm_sim.twin_params import build, PARAMETERS
+from worm_sim.twin_params import config_from, PARAMETERS
 
 
 #: A cheap solver, converged (residual 1e-7) so that a held joint stays within 1e-4 rad.
@@ -76,6 +76,6 @@ def test_bad_delay_and_speed_are_refused() -> None:
 def test_the_node_parameters_reach_the_core() -> None:
     names = [p.name for p in PARAMETERS]
     assert {'servo_delay', 'servo_max_speed'} <= set(names)
-    _, config, _ = build({'servo_delay': 0.03, 'servo_max_speed': 2.5})
+    config = config_from({'servo_delay': 0.03, 'servo_max_speed': 2.5})
     assert config.servo_delay == 0.03
     assert config.servo.max_speed == 2.5

@@ -5,22 +5,14 @@ from types import SimpleNamespace
 
 import pytest
 
-from worm_sim.config import ControlKind, RUNTIME_FIELDS, TwinMode
+from worm_sim.config import ControlKind, RUNTIME_FIELDS, TwinConfig, TwinMode
 from worm_sim.divergence import DivergenceMonitor
 from worm_sim.errors import CommandError, SimConfigError
 from worm_sim.sensor import RadiationType, RangeReading
 from worm_sim.twin import JointStateOut, Odometry, TwinOutput
-from worm_sim.twin_loop import Pace
-from worm_sim.twin_msgs import command_vectors, measured_vectors, outputs
-from worm_sim.twin_params import (
-    build,
-    NodeSettings,
-    output_topics,
-    PARAMETERS,
-    RUNTIME,
-    startup_line,
-    update,
-)
+from worm_sim.twin_loop import Pace, TickLoop
+from worm_sim.twin_messages import command_vectors, measured_vectors, output_topics, outputs
+from worm_sim.twin_params import config_from, PARAMETERS, reconfigure, RUNTIME, startup_line
 
 
 NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
@@ -29,48 +21,63 @@ NAMES = ('joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5')
 def test_the_table_declares_every_field_once_and_only_the_runtime_ones_writable() -> None:
     names = [p.name for p in PARAMETERS]
     assert len(names) == len(set(names)) == 30
-    assert RUNTIME == RUNTIME_FIELDS | {'publish_rate', 'diagnostics_rate', 'max_catch_up'}
+    assert RUNTIME == RUNTIME_FIELDS
+    assert {'publish_rate', 'diagnostics_rate', 'max_catch_up'} < RUNTIME
     by_name = {p.name: p for p in PARAMETERS}
     assert by_name['scene'].default == '' and by_name['surface'].dynamic
     assert by_name['sensor.mount_xyz'].default == [0.0, 0.0, 0.0]
-    assert by_name['publish_rate'].default == NodeSettings().publish_rate
+    assert by_name['publish_rate'].default == TwinConfig().publish_rate
     assert by_name['mode'].default == 'sim' and by_name['mode'].read_only
 
 
-def test_build_refuses_a_publish_rate_above_the_physics_rate() -> None:
+def test_config_from_refuses_a_publish_rate_above_the_physics_rate() -> None:
     with pytest.raises(SimConfigError, match='publish_rate 300.0 Hz must not exceed '
                                              'physics_rate 240.0 Hz'):
-        build({'physics_rate': 240.0, 'publish_rate': 300.0})
+        config_from({'physics_rate': 240.0, 'publish_rate': 300.0})
 
 
-def test_update_replaces_the_runtime_values_and_validates_them() -> None:
-    settings, config, _ = build({'physics_rate': 240.0, 'scene': '{walls: [{x: 0.5}]}'})
-    new_settings, new_config = update(settings, config, {
-        'publish_rate': 100.0, 'divergence_window': 4.0, 'mode': 'twin'})
-    assert new_settings == replace(settings, publish_rate=100.0)
-    assert new_config == replace(config, divergence_window=4.0)     # mode: read-only, ignored
+def test_config_from_gives_one_config_with_the_node_fields_and_its_robot() -> None:
+    config = config_from({'joint_names': ['a', 'b', 'c', 'd', 'e'], 'diagnostics_rate': 4.0})
+    assert isinstance(config, TwinConfig) and config.joint_names == ('a', 'b', 'c', 'd', 'e')
+    assert config.robot.joint_names == config.joint_names
+    assert config.diagnostics_period == 0.25
+
+
+def test_reconfigure_replaces_the_runtime_values_and_validates_them() -> None:
+    config = config_from({'physics_rate': 240.0, 'scene': '{walls: [{x: 0.5}]}'})
+    new = reconfigure(config, {'publish_rate': 100.0, 'divergence_window': 4.0})
+    assert new == replace(config, publish_rate=100.0, divergence_window=4.0)
     with pytest.raises(SimConfigError, match='publish_rate 300.0 Hz must not exceed'):
-        update(settings, config, {'publish_rate': 300.0})
+        reconfigure(config, {'publish_rate': 300.0})
     with pytest.raises(SimConfigError, match='divergence_threshold -1.0 must be a finite'):
-        update(settings, config, {'divergence_threshold': -1.0})
+        reconfigure(config, {'divergence_threshold': -1.0})
     with pytest.raises(SimConfigError, match=r'diagnostics_rate 0.0 Hz must be in \(0, 100\]'):
-        update(settings, config, {'diagnostics_rate': 0.0})
+        reconfigure(config, {'diagnostics_rate': 0.0})
+
+
+def test_reconfigure_refuses_a_read_only_change_and_changes_nothing() -> None:
+    config = config_from({})
+    with pytest.raises(SimConfigError,
+                       match=r'parameter\(s\) mode, sensor.rate are read-only at run time'):
+        reconfigure(config, {'mode': 'twin', 'sensor.rate': 5.0, 'divergence_window': 4.0})
+    assert config == TwinConfig()
 
 
 def test_the_startup_line_says_what_runs() -> None:
-    settings, config, _ = build({'real_time': False, 'surface': 0.35})
-    line = startup_line(config, settings, 0.35)
+    config = config_from({'real_time': False, 'surface': 0.35})
+    line = startup_line(config, 0.35)
     assert line.startswith('twin up: mode sim, control servo, surface 0.35 (ground mu 0.35), 0 ')
     assert line.endswith('publish 50 Hz, as fast as possible, publishing /clock')
 
 
 def test_outputs_move_under_twin_where_the_hardware_publishes_its_own() -> None:
-    default = NodeSettings()
-    assert output_topics(TwinMode.SIM, default) == {
+    default = TwinConfig()
+    assert output_topics(default) == {
         'joints': 'joint_states', 'odom': 'odom', 'range': 'range', 'tf': '/tf'}
-    assert output_topics(TwinMode.SHADOW, default) == {
+    assert output_topics(replace(default, mode=TwinMode.SHADOW)) == {
         'joints': 'twin/joint_states', 'odom': 'odom', 'range': 'range', 'tf': '/tf'}
-    assert output_topics(TwinMode.TWIN, replace(default, publish_tf=False, real_time=False)) == {
+    assert output_topics(replace(default, mode=TwinMode.TWIN, publish_tf=False,
+                                 real_time=False)) == {
         'joints': 'twin/joint_states', 'odom': 'twin/odom', 'range': 'range',
         'clock': '/clock', 'divergence': 'twin/divergence'}
 
@@ -125,3 +132,26 @@ def test_one_tick_skips_outputs_not_wanted_or_not_due() -> None:
     built = outputs(NAMES, _output(False, False), 0, 2.0, Pace(),
                     {'joints', 'odom', 'range', 'divergence'})
     assert [name for name, _ in built] == ['joints', 'odom']
+
+
+def test_the_published_divergence_follows_the_loop_pace_at_every_tick() -> None:
+    # 500 Hz physics, 50 Hz ticks, a 1 s window: each tick publishes the loop's pace as it runs,
+    # with no diagnostics read (there is none in this test).
+    loop = TickLoop(500.0, 50.0, max_catch_up=0.1, window=1.0, wall=lambda: 0.0,
+                    cpu=lambda: 0.0)
+    every = {'divergence'}
+
+    def tick(now: float) -> bool:           # as TwinNode._tick: steps, publish, done
+        steps = loop.steps_due(now)
+        (_, msg), = outputs(NAMES, _output(False, True), 0, 2.0, loop.pace, every)
+        if steps:
+            loop.done(steps, 0.001)
+        return bool(msg.keeping_time)
+
+    published = [tick(0.02 * k) for k in range(60)]
+    assert all(published) and loop.pace.real_time_factor == pytest.approx(1.0)
+    assert tick(2.0)            # a 0.82 s stall: 0.72 s dropped now, published from the next tick
+    behind = [tick(2.0 + 0.02 * k) for k in range(1, 60)]
+    assert behind[0] is False and loop.pace.dropped == pytest.approx(0.72)
+    # Behind for as long as the drop is in the window (1 s), then keeping time again.
+    assert behind.index(True) == 50 and all(behind[50:])

@@ -1,8 +1,11 @@
 """
-The twin core's settings: one frozen, validated dataclass (the node maps its parameters onto it).
+The twin's configuration: one frozen, validated dataclass, the core's and the node's.
 
 Modes: ``sim`` (the sim is the robot), ``shadow`` (follows measured joint states), ``twin`` (runs
-the hardware's commands and reports divergence). Bad values raise SimConfigError with the reason.
+the hardware's commands and reports divergence). The core reads the world, mode and servo fields;
+the node also its loop and output fields (``joint_names`` … ``publish_tf``); the world's and the
+servo's own settings are the narrower :class:`PhysicsConfig` and :class:`ServoConfig` derived
+from it. Bad values raise SimConfigError with the reason.
 """
 
 from __future__ import annotations
@@ -13,6 +16,9 @@ from enum import Enum
 import math
 from typing import Any
 
+from worm_description.checks import check_joint_names, check_rate
+from worm_description.errors import ParameterError
+from worm_description.robot import default_robot, RobotParameters
 from worm_sim.errors import SceneError, SimConfigError
 from worm_sim.scene import ground_mu, Scene
 from worm_sim.sensor import RangeSensorConfig
@@ -46,14 +52,16 @@ def _enum(kind: type[Enum], value: Any, what: str) -> Any:
         raise SimConfigError(f'{what} {value!r} must be one of: {allowed}') from None
 
 
-#: The :class:`TwinConfig` fields a running core takes (:meth:`TwinCore.reconfigure`); the
-#: others shape the world, and changing them means building it again.
-RUNTIME_FIELDS = frozenset({'shadow_time_constant', 'divergence_threshold', 'divergence_window'})
+#: The :class:`TwinConfig` fields that may change while the twin runs: three the core takes
+#: (:meth:`TwinCore.reconfigure`) and three of the node's loop; the others shape the world or the
+#: node's outputs, and changing them means building them again.
+RUNTIME_FIELDS = frozenset({'shadow_time_constant', 'divergence_threshold', 'divergence_window',
+                            'publish_rate', 'diagnostics_rate', 'max_catch_up'})
 
 
 @dataclass(frozen=True)
 class TwinConfig:
-    """Everything the twin core needs besides the robot parameters."""
+    """Everything the twin runs on: the world, the mode, the servo model, the node's loop."""
 
     mode: TwinMode = TwinMode.SIM
     control: ControlKind = ControlKind.SERVO
@@ -77,6 +85,20 @@ class TwinConfig:
     divergence_threshold: float = 0.05
     divergence_window: float = 2.0
     seed: int = 0
+    #: The node's joint names, head end first (the robot parameters take them).
+    joint_names: tuple[str, ...] = default_robot().joint_names
+    #: True: paced to the node clock; False: as fast as possible, publishing /clock.
+    real_time: bool = True
+    #: Control/publish rate [Hz]: one timer tick advances the physics and publishes.
+    #: The bus node reads the servos at 50 Hz: a twin publishing faster only costs CPU.
+    publish_rate: float = 50.0
+    #: /diagnostics rate [Hz]; its period is also the window of the loop's statistics.
+    diagnostics_rate: float = 1.0
+    #: Real time: a backlog beyond this [s] is dropped (counted) instead of run in one tick.
+    #: A stall of the process shorter than this is caught up, not dropped: on a busy machine
+    #: stalls of 0.1-0.3 s happen, and dropped time leaves the twin behind the robot for good.
+    max_catch_up: float = 0.5
+    publish_tf: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'mode', _enum(TwinMode, self.mode, 'mode'))
@@ -99,6 +121,33 @@ class TwinConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise SimConfigError(f'{name} {value!r} must be a finite number > 0')
+        self._check_node()
+
+    def _check_node(self) -> None:
+        object.__setattr__(self, 'joint_names', tuple(self.joint_names))
+        check_joint_names(self.joint_names, SimConfigError)
+        _ = self.robot  # the robot parameters take the names (one per joint)
+        check_rate('publish_rate', self.publish_rate, 1000.0, SimConfigError)
+        check_rate('diagnostics_rate', self.diagnostics_rate, 100.0, SimConfigError)
+        if not (math.isfinite(self.max_catch_up) and self.max_catch_up >= 1 / self.publish_rate):
+            raise SimConfigError(f'max_catch_up {self.max_catch_up} s must be at least one '
+                                 f'publish period ({1 / self.publish_rate:g} s)')
+        if self.publish_rate > self.physics_rate:
+            raise SimConfigError(f'publish_rate {self.publish_rate} Hz must not exceed '
+                                 f'physics_rate {self.physics_rate} Hz')
+
+    @property
+    def robot(self) -> RobotParameters:
+        """The robot parameters with this configuration's joint names."""
+        try:
+            return default_robot().with_overrides({'joint_names': list(self.joint_names)})
+        except ParameterError as err:
+            raise SimConfigError(str(err)) from err
+
+    @property
+    def diagnostics_period(self) -> float:
+        """The /diagnostics period [s], and the length of the loop's statistics window."""
+        return 1.0 / self.diagnostics_rate
 
     @property
     def physics(self) -> PhysicsConfig:

@@ -4,8 +4,8 @@ Twin divergence: how far the twin's joint states are from the hardware's, and ho
 Pure numpy. :class:`DivergenceMonitor` keeps a time window of paired samples (the twin's joint
 positions when a measurement arrives, and the measurement), and reports the per-joint error
 (measured − twin), RMS and max over the window, and a lag estimate: the shift of the twin's
-history that best explains the measurements (positive: the hardware lags the twin). The health
-rule :func:`divergence_health` is a pure function in the style of diagnostic_updater.
+history that best explains the measurements (positive: the hardware lags the twin). Each report
+carries the window's verdict by :func:`worm_sim.health.divergence_health`.
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ import numpy as np
 
 from worm_description.health import Level
 from worm_sim.errors import SimConfigError
+from worm_sim.health import divergence_health
 
 
-__all__ = ['DivergenceMonitor', 'DivergenceReport', 'divergence_health',
-           'estimate_lag']
+__all__ = ['DivergenceMonitor', 'DivergenceReport', 'estimate_lag']
 
 
 @dataclass(frozen=True)
@@ -39,19 +39,6 @@ class DivergenceReport:
     samples: int
     level: Level
     message: str
-
-
-def divergence_health(rms_all: float, max_all: float, threshold: float,
-                      samples: int) -> tuple[Level, str, dict[str, str]]:
-    """Level, message and key/values: WARN when the window's RMS error exceeds ``threshold``."""
-    values = {'rms_rad': f'{rms_all:.5f}', 'max_rad': f'{max_all:.5f}',
-              'threshold_rad': f'{threshold:.5f}', 'samples': str(samples)}
-    if samples == 0:
-        return Level.STALE, 'no measured joint states yet', values
-    if rms_all > threshold:
-        return (Level.WARN,
-                f'twin diverges: RMS {rms_all:.4f} rad > {threshold:.4f} rad', values)
-    return Level.OK, f'twin follows: RMS {rms_all:.4f} rad', values
 
 
 def estimate_lag(times: np.ndarray, twin: np.ndarray, measured: np.ndarray,

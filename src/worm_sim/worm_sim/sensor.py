@@ -1,8 +1,8 @@
 """
 The head's ultrasonic range sensor: a cone of rays cast from ``range_link``.
 
-The rays are fixed in ``range_link``'s frame and cast with one ``rayTestBatch`` call
-(``parentObjectUniqueId``/``parentLinkIndex``), so PyBullet transforms them. Hits on the ground
+The rays are fixed in ``range_link``'s frame and cast in one batch by the world
+(:meth:`World.cast_rays`, which has PyBullet transform them). Hits on the ground
 and on the robot itself are masked (a 15° cone a few cm above the floor would otherwise read the
 floor forever). The reading follows sensor_msgs/Range and REP 117: the nearest echo [m], +inf when
 nothing is within ``max_range``, −inf when the echo is closer than ``min_range``.
@@ -127,10 +127,9 @@ class RangeSensor:
     def read(self) -> RangeReading:
         """Cast the rays now and return the reading."""
         cfg, w = self.config, self.world
-        hits = w.client.rayTestBatch(self._from, self._to, parentObjectUniqueId=w.body,
-                                     parentLinkIndex=w.range_link, numThreads=1)
-        rays = tuple(h[2] * cfg.max_range if h[0] >= 0 and h[0] not in self._masked
-                     else math.inf for h in hits)
+        hits = w.cast_rays(self._from, self._to, w.range_link)
+        rays = tuple(fraction * cfg.max_range if body >= 0 and body not in self._masked
+                     else math.inf for body, fraction in hits)
         nearest = min(rays)
         if math.isfinite(nearest) and cfg.noise > 0:
             nearest = max(nearest + float(self._rng.normal(0.0, cfg.noise)), 0.0)
@@ -152,10 +151,8 @@ class RangeSensor:
         ends = self._origin + np.array(length)[:, None] * self._dirs
         for i, end in enumerate(ends):
             item = self._lines[i] if i < len(self._lines) else -1
-            line = w.client.addUserDebugLine(self._origin.tolist(), end.tolist(), colour, 1.5,
-                                             parentObjectUniqueId=w.body,
-                                             parentLinkIndex=w.range_link,
-                                             replaceItemUniqueId=item)
+            line = w.draw_line(self._origin.tolist(), end.tolist(), colour, 1.5, w.range_link,
+                               replace=item)
             if i < len(self._lines):
                 self._lines[i] = line  # the same id when PyBullet replaced the line in place
             else:

@@ -6,6 +6,8 @@ PyBullet's position motor solves, every step, for a joint velocity
 impulse bounded by ``force · dt``. With ``kd = 1`` and ``kp = dt / τ`` this is a first-order
 servo of time constant ``τ`` whatever the physics rate, saturated at the LX-16A's rated speed
 and stall torque. Torque mode switches the motors off and applies clamped joint torques each step.
+The model asks the world's joint motors (:class:`Motors`, :class:`worm_sim.world.JointMotors`)
+and calls no PyBullet function itself.
 """
 
 from __future__ import annotations
@@ -14,15 +16,31 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
 import math
+from typing import Protocol
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from worm_sim.errors import SimConfigError
 
 
-__all__ = ['ControlMode', 'ServoConfig', 'ServoDriver']
+__all__ = ['ControlMode', 'Motors', 'ServoConfig', 'ServoDriver']
+
+
+class Motors(Protocol):
+    """The joint motors a servo model drives (the world's, in PyBullet's terms)."""
+
+    def set_damping(self, damping: float) -> None:
+        """Viscous damping [N·m·s/rad] of every joint."""
+
+    def hold_positions(self, targets: Sequence[float] | np.ndarray, velocities: Sequence[float],
+                       position_gain: float, max_force: float, max_speed: float) -> None:
+        """Position motors towards ``targets`` [rad], force and speed bounded."""
+
+    def release(self) -> None:
+        """Switch the motors off."""
+
+    def apply_torques(self, torques: Sequence[float]) -> None:
+        """Joint torques [N·m] for the next physics step."""
 
 
 class ControlMode(IntEnum):
@@ -54,26 +72,23 @@ class ServoConfig:
 
 
 class ServoDriver:
-    """Applies position or torque commands to a body's joints, one call per command."""
+    """Applies position or torque commands to the joint motors, one call per command."""
 
-    def __init__(self, client: BulletClient, body: int, joints: Sequence[int], dt: float,
-                 max_speed: float, max_torque: float, config: ServoConfig) -> None:
-        """Drive ``joints`` of ``body``; ``dt`` is the physics step [s].
+    def __init__(self, motors: Motors, n_joints: int, dt: float, max_speed: float,
+                 max_torque: float, config: ServoConfig) -> None:
+        """Drive the ``n_joints`` ``motors``; ``dt`` is the physics step [s].
 
         ``max_speed`` is the rated speed, used unless ``config.max_speed`` sets another.
         """
-        self._client = client
-        self._body = body
-        self._joints = list(joints)
-        self._n = len(self._joints)
+        self._motors = motors
+        self._n = n_joints
         self._dt = dt
         self._max_speed = config.max_speed or max_speed
         self._max_torque = max_torque
         self._config = config
         self._mode = ControlMode.SERVO
         self._torques = np.zeros(self._n)
-        for j in self._joints:
-            client.changeDynamics(body, j, jointDamping=config.damping)
+        motors.set_damping(config.damping)
 
     @property
     def mode(self) -> ControlMode:
@@ -93,19 +108,12 @@ class ServoDriver:
         tau = time_constant or self._config.time_constant
         vel = [0.0] * self._n if velocities is None else [float(v) for v in velocities]
         speed = self._max_speed if limit_speed else 100.0
-        kp = self._dt / tau
-        for j, q, v in zip(self._joints, targets, vel, strict=True):
-            # one call per joint: only setJointMotorControl2 takes the speed limit maxVelocity
-            self._client.setJointMotorControl2(
-                self._body, j, pybullet.POSITION_CONTROL, targetPosition=float(q),
-                targetVelocity=v, positionGain=kp, velocityGain=1.0, force=self._max_torque,
-                maxVelocity=speed)
+        self._motors.hold_positions(targets, vel, self._dt / tau, self._max_torque, speed)
 
     def command_torques(self, torques: Sequence[float] | np.ndarray) -> None:
         """Torque mode: hold ``torques`` [N·m] (clamped to the stall torque) until changed."""
         if self._mode != ControlMode.TORQUE:
-            self._client.setJointMotorControlArray(
-                self._body, self._joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * self._n)
+            self._motors.release()
             self._mode = ControlMode.TORQUE
         self._torques = np.clip(np.asarray(torques, dtype=float), -self._max_torque,
                                 self._max_torque)
@@ -113,5 +121,4 @@ class ServoDriver:
     def before_step(self) -> None:
         """Call before every physics step: torque mode re-applies its torques (PyBullet clears)."""
         if self._mode == ControlMode.TORQUE:
-            self._client.setJointMotorControlArray(
-                self._body, self._joints, pybullet.TORQUE_CONTROL, forces=self._torques.tolist())
+            self._motors.apply_torques(self._torques.tolist())

@@ -30,12 +30,12 @@ from typing import Sequence
 
 import numpy as np
 
-from worm_description.robot import default_robot, RobotParameters
+from worm_description.robot import RobotParameters
 from worm_sim.config import ControlKind, RUNTIME_FIELDS, TwinConfig, TwinMode
 from worm_sim.divergence import DivergenceMonitor, DivergenceReport
 from worm_sim.errors import CommandError, ModeError, SimConfigError
 from worm_sim.sensor import RangeReading, RangeSensor
-from worm_sim.world import ContactState, quat_rotate, World
+from worm_sim.world import ContactState, World
 
 
 __all__ = ['JointStateOut', 'Odometry', 'TwinCore', 'TwinOutput']
@@ -93,9 +93,9 @@ class TwinCore:
 
     def __init__(self, config: TwinConfig | None = None,
                  robot: RobotParameters | None = None) -> None:
-        """Build the world for ``config`` (default: mode sim on wood)."""
+        """Build the world for ``config`` (default: mode sim on wood) and its robot."""
         self.config = cfg = config or TwinConfig()
-        self.robot = robot or default_robot()
+        self.robot = robot or cfg.robot
         self.world = World(self.robot, cfg.physics, cfg.surface, cfg.friction,  # type: ignore[arg-type]
                            cfg.scene, cfg.servo)
         self.sensor = RangeSensor(self.world, cfg.sensor, seed=cfg.seed)
@@ -127,8 +127,9 @@ class TwinCore:
         """
         Take ``config`` while running: only its :data:`RUNTIME_FIELDS` may differ.
 
-        The divergence window and threshold apply from the next report (the samples are kept);
-        a change of any other field raises SimConfigError naming it, and nothing changes.
+        The divergence window and threshold apply from the next report (the samples are kept),
+        the node's loop fields are the node's to apply; a change of any other field raises
+        SimConfigError naming it, and nothing changes.
         """
         fixed = [f.name for f in fields(TwinConfig) if f.name not in RUNTIME_FIELDS
                  and getattr(config, f.name) != getattr(self.config, f.name)]
@@ -263,15 +264,7 @@ class TwinCore:
 
     def odometry(self) -> Odometry:
         """Pose of base_link in odom and its twist in base_link, now."""
-        w = self.world
-        lin, ang = w.client.getBaseVelocity(w.body)
-        origin, orn, com = w._base_frame()
-        arm = [o - c for o, c in zip(origin, com, strict=True)]
-        wx, wy, wz = ang
-        v = [lin[0] + wy * arm[2] - wz * arm[1], lin[1] + wz * arm[0] - wx * arm[2],
-             lin[2] + wx * arm[1] - wy * arm[0]]
-        inv = (-orn[0], -orn[1], -orn[2], orn[3])
-        return Odometry(origin, orn, quat_rotate(inv, v), quat_rotate(inv, ang))  # type: ignore[arg-type]
+        return Odometry(*self.world.base_odometry())
 
     def close(self) -> None:
         """Release the world."""

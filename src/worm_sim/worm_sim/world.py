@@ -1,9 +1,13 @@
 """
 The PyBullet world: one ``BulletClient`` holding the ground, the robot from its URDF and obstacles.
 
-Pure (pybullet + numpy). DIRECT by default, GUI on request. Every accessor returns a copy (tuples
-or fresh arrays) so callers never alias simulator state. Joint order is ``joint_1`` (head end) …
-``joint_5``; link order ``link_1`` (head, ``base_link``) … ``link_6`` (tail).
+Pure (pybullet + numpy). DIRECT by default, GUI on request. The one place that talks to PyBullet
+(with its client, :mod:`worm_sim.client`): the servo model drives the joints through the
+world's :class:`JointMotors`, the range sensor casts and draws its rays with
+:meth:`World.cast_rays` and :meth:`World.draw_line`, the twin reads
+:meth:`World.base_odometry`. Every accessor returns a copy (tuples or fresh arrays) so callers
+never alias simulator state. Joint order is ``joint_1`` (head end) … ``joint_5``; link order
+``link_1`` (head, ``base_link``) … ``link_6`` (tail).
 """
 
 from __future__ import annotations
@@ -19,15 +23,18 @@ import numpy as np
 import pybullet
 
 from worm_description.robot import default_robot, RobotParameters, Surface
-from worm_sim.client import connect
+from worm_sim.client import Client, connect
 from worm_sim.errors import ModelError, SimConfigError
 from worm_sim.scene import Box, FrictionUse, ground_mu, Scene
 from worm_sim.servo import ServoConfig, ServoDriver
 from worm_sim.urdf import RANGE_LINK, robot_urdf
 
 
-__all__ = ['ContactState', 'PhysicsConfig', 'REAL_TIME_PHYSICS', 'World', 'quat_mul',
-           'quat_rotate']
+__all__ = ['ContactState', 'JointMotors', 'PhysicsConfig', 'REAL_TIME_PHYSICS', 'World',
+           'quat_mul', 'quat_rotate']
+
+Vector = tuple[float, float, float]
+Quaternion = tuple[float, float, float, float]
 
 
 def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
@@ -93,6 +100,39 @@ class ContactState:
     normal_force: tuple[float, ...]
 
 
+class JointMotors:
+    """The PyBullet motors of a body's joints, which the servo model (ServoDriver) drives."""
+
+    def __init__(self, client: Client, body: int, joints: Sequence[int]) -> None:
+        """The motors of ``joints`` of ``body`` in ``client``."""
+        self._client, self._body, self._joints = client, body, list(joints)
+
+    def set_damping(self, damping: float) -> None:
+        """Viscous damping [N·m·s/rad] of every joint (PyBullet ``jointDamping``)."""
+        for j in self._joints:
+            self._client.changeDynamics(self._body, j, jointDamping=damping)
+
+    def hold_positions(self, targets: Sequence[float] | np.ndarray, velocities: Sequence[float],
+                       position_gain: float, max_force: float, max_speed: float) -> None:
+        """Position motors towards ``targets`` [rad] (velocity gain 1), force and speed bounded."""
+        for j, q, v in zip(self._joints, targets, velocities, strict=True):
+            # one call per joint: only setJointMotorControl2 takes the speed limit maxVelocity
+            self._client.setJointMotorControl2(
+                self._body, j, pybullet.POSITION_CONTROL, targetPosition=float(q),
+                targetVelocity=float(v), positionGain=position_gain, velocityGain=1.0,
+                force=max_force, maxVelocity=max_speed)
+
+    def release(self) -> None:
+        """Switch the motors off (velocity motors with no force), for torque control."""
+        self._client.setJointMotorControlArray(
+            self._body, self._joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self._joints))
+
+    def apply_torques(self, torques: Sequence[float]) -> None:
+        """Joint torques [N·m] for the next physics step (PyBullet clears them after it)."""
+        self._client.setJointMotorControlArray(
+            self._body, self._joints, pybullet.TORQUE_CONTROL, forces=list(torques))
+
+
 class World:
     """A ground plane, the robot and a scene in one PyBullet client."""
 
@@ -138,8 +178,9 @@ class World:
             c.changeDynamics(self.body, link, lateralFriction=ph.robot_friction,
                              spinningFriction=0.0, rollingFriction=0.0, restitution=0.0)
         self.obstacles = {box.name: self._make_box(box) for box in self.scene.obstacles}
-        self.servo = ServoDriver(c, self.body, self.joint_indices, ph.dt,
-                                 self.robot.servo.max_speed, self.robot.servo.stall_torque, servo)
+        self.servo = ServoDriver(JointMotors(c, self.body, self.joint_indices),
+                                 len(self.joint_indices), ph.dt, self.robot.servo.max_speed,
+                                 self.robot.servo.stall_torque, servo)
         self.servo.command_positions([0.0] * self.robot.n_joints)
         self._inv_inertial = c.invertTransform(*c.getDynamicsInfo(self.body, -1)[3:5])
         self._masses = np.array([c.getDynamicsInfo(self.body, i)[0] for i in self._links])
@@ -213,25 +254,44 @@ class World:
         return self.joint_states()[1]
 
     # -- body ---------------------------------------------------------------------------------
-    def _base_frame(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    def _base_frame(self) -> tuple[Vector, Quaternion, Vector]:
         """base_link origin, its quaternion and the COM position, from one PyBullet call."""
         com_pos, com_orn = self.client.getBasePositionAndOrientation(self.body)
         t, q = self._inv_inertial
-        offset = quat_rotate(com_orn, t)
-        origin = tuple(p + o for p, o in zip(com_pos, offset, strict=True))
-        return origin, quat_mul(com_orn, q), com_pos
+        ox, oy, oz = quat_rotate(com_orn, t)
+        origin = (com_pos[0] + ox, com_pos[1] + oy, com_pos[2] + oz)
+        return origin, quat_mul(com_orn, q), (com_pos[0], com_pos[1], com_pos[2])
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Position and quaternion (x, y, z, w) of ``base_link``'s frame (head tip) in world."""
         origin, orn, _ = self._base_frame()
         return np.array(origin), np.array(orn)
 
+    def _base_motion(self) -> tuple[Vector, Quaternion, Vector, Vector]:
+        """base_link's origin, quaternion, origin velocity and angular velocity, in world."""
+        lin, ang = self.client.getBaseVelocity(self.body)
+        origin, orn, com = self._base_frame()
+        arm = [o - c for o, c in zip(origin, com, strict=True)]
+        wx, wy, wz = ang
+        v = (lin[0] + wy * arm[2] - wz * arm[1], lin[1] + wz * arm[0] - wx * arm[2],
+             lin[2] + wx * arm[1] - wy * arm[0])
+        return origin, orn, v, (wx, wy, wz)
+
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Velocity of ``base_link``'s origin and angular velocity in world [m/s, rad/s]."""
-        lin, ang = self.client.getBaseVelocity(self.body)
-        origin, _, com = self._base_frame()
-        w = np.array(ang)
-        return np.array(lin) + np.cross(w, np.subtract(origin, com)), w
+        _, _, v, w = self._base_motion()
+        return np.array(v), np.array(w)
+
+    def base_odometry(self) -> tuple[Vector, Quaternion, Vector, Vector]:
+        """
+        Odometry of ``base_link``: its pose in world (odom) and its twist in ``base_link``.
+
+        Position [m], quaternion (x, y, z, w), the origin's velocity [m/s] and the angular
+        velocity [rad/s], both expressed in ``base_link`` as nav_msgs/Odometry carries them.
+        """
+        origin, orn, v, w = self._base_motion()
+        inv = (-orn[0], -orn[1], -orn[2], orn[3])
+        return origin, orn, quat_rotate(inv, v), quat_rotate(inv, w)
 
     def link_frames(self) -> np.ndarray:
         """World positions (6 × 3) of the links' frame origins (head tip, then joint axes)."""
@@ -265,6 +325,29 @@ class World:
             if link in self._links:
                 force[self._links.index(link)] += point[9]
         return ContactState(tuple(f > 0.0 for f in force), tuple(force))
+
+    # -- rays and drawing ---------------------------------------------------------------------
+    def cast_rays(self, starts: Sequence[Sequence[float]], ends: Sequence[Sequence[float]],
+                  link: int) -> tuple[tuple[int, float], ...]:
+        """
+        Cast rays from ``starts`` to ``ends`` [m], fixed in the frame of the robot's ``link``.
+
+        Per ray, the body it hits first (−1 for none) and where, as a fraction of its length.
+        """
+        hits = self.client.rayTestBatch(starts, ends, parentObjectUniqueId=self.body,
+                                        parentLinkIndex=link, numThreads=1)
+        return tuple((int(h[0]), float(h[2])) for h in hits)
+
+    def draw_line(self, start: Sequence[float], end: Sequence[float], rgb: Sequence[float],
+                  width: float, link: int, replace: int = -1) -> int:
+        """
+        A GUI debug line in the frame of the robot's ``link``; its id (``replace``: one to redraw).
+
+        Without a GUI PyBullet ignores it.
+        """
+        return int(self.client.addUserDebugLine(
+            list(start), list(end), list(rgb), width, parentObjectUniqueId=self.body,
+            parentLinkIndex=link, replaceItemUniqueId=replace))
 
     # -- lifetime -----------------------------------------------------------------------------
     def close(self) -> None:

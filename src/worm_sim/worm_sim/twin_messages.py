@@ -1,5 +1,5 @@
 """
-Translation between the twin core's outputs and ROS messages, for the twin node.
+Translation between the twin core's outputs and ROS messages, for the twin node, and their topics.
 
 The builders import :mod:`worm_common.messages` when called (not at import), so this module loads
 without a ROS runtime like the cores do; :func:`joint_vector` (incoming JointState → core order)
@@ -17,7 +17,7 @@ import math
 from typing import Any
 
 from worm_common.stamps import stamp_header
-from worm_sim.config import ControlKind
+from worm_sim.config import ControlKind, TwinConfig, TwinMode
 from worm_sim.divergence import DivergenceReport
 from worm_sim.errors import CommandError
 from worm_sim.sensor import RangeReading
@@ -27,7 +27,7 @@ from worm_sim.twin_loop import Pace
 
 __all__ = ['BASE_FRAME', 'ODOM_FRAME', 'RANGE_FRAME', 'clock_msg', 'command_vectors',
            'divergence_msg', 'joint_state_msg', 'joint_vector', 'measured_vectors',
-           'odometry_msg', 'outputs', 'range_msg', 'tf_msg']
+           'odometry_msg', 'output_topics', 'outputs', 'range_msg', 'tf_msg']
 
 ODOM_FRAME = 'odom'
 BASE_FRAME = 'base_link'
@@ -151,7 +151,7 @@ def outputs(names: Sequence[str], out: TwinOutput, ns: int, window: float, pace:
 
     Outputs: clock, joints, odom, tf, range, divergence. Only those in ``wanted`` are built,
     ``range`` only when a reading was due and ``divergence`` only when there is a report (over a
-    ``window`` [s]).
+    ``window`` [s]), with the loop's ``pace`` as of this tick (:attr:`TickLoop.pace`).
     """
     joints = joint_state_msg(names, out.joints, ns)
     if 'clock' in wanted:
@@ -166,3 +166,22 @@ def outputs(names: Sequence[str], out: TwinOutput, ns: int, window: float, pace:
         yield 'range', range_msg(out.range, ns)
     if 'divergence' in wanted and out.divergence is not None:
         yield 'divergence', divergence_msg(names, out.divergence, window, ns, pace)
+
+
+def output_topics(config: TwinConfig) -> dict[str, str]:
+    """
+    The node's outputs and their relative topics, in :func:`outputs`' names.
+
+    Joint states and odometry move under ``twin/`` where the hardware publishes its own; /tf if
+    ``publish_tf``, /clock as fast as possible, the divergence in mode twin.
+    """
+    mode = config.mode
+    topics = {'joints': 'joint_states' if mode is TwinMode.SIM else 'twin/joint_states',
+              'odom': 'twin/odom' if mode is TwinMode.TWIN else 'odom', 'range': 'range'}
+    if config.publish_tf:
+        topics['tf'] = '/tf'
+    if not config.real_time:
+        topics['clock'] = '/clock'
+    if mode is TwinMode.TWIN:
+        topics['divergence'] = 'twin/divergence'
+    return topics

@@ -41,6 +41,8 @@ class Target:
     bags: tuple[str, ...] = ()
     #: Files its children write their output to (the demo's launch log): no traceback there.
     logs: tuple[str, ...] = ()
+    #: A recorder: stopped before any message, it says so and exits 1 (docs/bags.md).
+    records: bool = False
 
 def _exe(name: str, *args: str) -> Callable[[Path, str], list[str]]:
     path = executable(name)
@@ -52,12 +54,13 @@ TARGETS: dict[str, Target] = {t.name: t for t in (
     Target('twin', _exe('twin')),
     Target('planner', _exe('planner')),
     Target('controller', _exe('controller')),
-    Target('record', _exe('record', '--output={tmp}/record', '--all'), bags=('record',)),
+    Target('record', _exe('record', '--output={tmp}/record', '--all'), bags=('record',),
+           records=True),
     Target('topic echo', _exe('worm', 'topic', 'echo', '/nothing', '--once')),
     Target('topic hz', _exe('worm', 'topic', 'hz', '/nothing')),
     Target('param get', _exe('worm', 'param', 'get', '/nobody', 'rate', '--timeout', '30')),
     Target('bag record', _exe('worm', 'bag', 'record', '-o', '{tmp}/bag', '/nothing'),
-           bags=('bag',)),
+           bags=('bag',), records=True),
     Target('demo', _exe('worm', 'demo', '--out', '{tmp}/demo', '--cycles', '1'),
            bags=('demo/bag',), logs=('demo/launch.log',)),
 )}
@@ -128,6 +131,8 @@ def _check(result: TrialResult, target: Target, proc: Proc, tmp: Path) -> None:
         return
     if result.code is None:
         result.problems.append(f'still running {EXIT_LIMIT} s after the signal')
+    elif result.code == 1 and target.records and 'nothing recorded' in out:
+        pass   # stopped before any message: said so, exit 1
     elif result.code not in (0, -sig):
         result.problems.append(f'exit code {result.code} (expected 0 or -{sig})')
     if 'Traceback' in out:

@@ -5,10 +5,13 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import time
 
 import pytest
 from rosbags.highlevel import AnyReader
 import yaml
+
+from worm_bag.recorder import FLUSH_MARGIN
 
 
 STORAGES = ['mcap', 'sqlite3']
@@ -69,6 +72,38 @@ record_with(src, args)
 print('delivered', src.delivered, flush=True)
 '''
 
+#: Records stamped messages at 100 Hz through the record loop (flush period 1 s) until killed.
+PACED_CHILD = '''
+import argparse, sys, threading, time, numpy as np
+from worm_bag.source import DiscoveredTopic
+from worm_bag.samples import random_cdr
+from worm_bag.verbs.bag import record_with
+
+class Source:
+    def __init__(self):
+        self.stop = threading.Event()
+    def topics(self):
+        return [DiscoveredTopic('/worm/range', 'sensor_msgs/msg/Range')]
+    def subscribe(self, topic, callback):
+        raw = random_cdr('sensor_msgs/msg/Range', np.random.default_rng(0))
+        def pump():
+            start = time.monotonic()
+            said = False
+            while not self.stop.is_set():
+                callback(topic.name, raw, time.time_ns())
+                if not said and time.monotonic() - start > float(sys.argv[3]):
+                    print('ready', flush=True)
+                    said = True
+                self.stop.wait(0.01)
+        threading.Thread(target=pump, daemon=True).start()
+    def close(self):
+        self.stop.set()
+
+args = argparse.Namespace(output=sys.argv[1], storage=sys.argv[2], topics=['/worm/range'],
+                          all=False, flush_period=1.0, fsync=False)
+record_with(Source(), args)
+'''
+
 #: Writes until the file-size limit makes a write fail; reports the error and durable count.
 FULL_DISK_CHILD = '''
 import resource, signal, sys, numpy as np
@@ -122,6 +157,28 @@ def test_sigkill_keeps_exactly_the_messages_of_the_last_flush(tmp_path, storage)
     assert count(bag) == {'/worm/joint_states': 300}
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert info['message_count'] == 300
+
+
+def last_stamp_ns(bag: Path) -> int:
+    with AnyReader([bag]) as reader:
+        return max((stamp for _, stamp, _ in reader.messages()), default=0)
+
+
+@pytest.mark.parametrize('storage', STORAGES)
+@pytest.mark.parametrize('after', [0.3, 1.2, 2.5])
+def test_a_sigkill_loses_less_than_the_flush_period(tmp_path, storage, after):
+    """Killed at any moment, the bag holds every message older than ``--flush-period`` (1 s)."""
+    bag = tmp_path / 'bag'
+    proc = spawn(PACED_CHILD, str(bag), storage, str(after))
+    wait_ready(proc)
+    killed = time.time_ns()
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    if after < 1.0 - FLUSH_MARGIN:   # nothing was due yet: an empty bag that opens
+        assert set(count(bag)) <= {'/worm/range'}
+        return
+    lost = (killed - last_stamp_ns(bag)) * 1e-9
+    assert 0 < lost < 1.0, f'{lost:.3f} s of messages lost'
 
 
 @pytest.mark.parametrize('storage', STORAGES)

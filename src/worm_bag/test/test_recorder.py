@@ -9,7 +9,7 @@ import yaml
 
 from worm_bag.errors import BagClosedError, BagTopicError, BagWriteError
 from worm_bag.qos import DEFAULT_QOS, QosProfile, SENSOR_DATA_QOS
-from worm_bag.recorder import BagRecorder, format_progress
+from worm_bag.recorder import BagRecorder, FLUSH_MARGIN, format_progress
 from worm_bag.samples import PUBLISHED_TYPES, random_cdr
 from worm_dds.typestore import typestore
 
@@ -187,6 +187,26 @@ def test_flush_happens_when_the_injected_clock_passes_the_period(tmp_path, stora
         rec.write('/a', random_cdr('sensor_msgs/msg/Range', rng), 5)
         assert rec.stats().durable_count == 6
         assert metadata(tmp_path / 'bag')['message_count'] == 6
+
+
+@pytest.mark.parametrize('storage', STORAGES)
+def test_no_message_waits_a_whole_flush_period_for_its_flush(tmp_path, storage):
+    """Due FLUSH_MARGIN early, counted from the oldest pending message: a SIGKILL loses < 1 s."""
+    clock = FakeClock()
+    rng = np.random.default_rng(3)
+    with BagRecorder(tmp_path / 'bag', storage, flush_period=1.0, clock=clock) as rec:
+        rec.add_topic('/a', 'sensor_msgs/msg/Range')
+        assert rec.flush_due_in() == float('inf')    # nothing pending: no wake-up needed
+        clock.now = 0.7                              # idle since open: the clock starts later
+        rec.write('/a', random_cdr('sensor_msgs/msg/Range', rng), 0)
+        assert rec.flush_due_in() == pytest.approx(1.0 - FLUSH_MARGIN)
+        clock.now = 1.55
+        rec.write('/a', random_cdr('sensor_msgs/msg/Range', rng), 1)
+        assert rec.stats().durable_count == 0        # the first is 0.85 s old
+        clock.now = 0.7 + 1.0 - FLUSH_MARGIN + 1e-9
+        rec.flush_if_due()                           # the record loop's wake-up
+        assert rec.stats().durable_count == 2
+        assert rec.flush_due_in() == float('inf')
 
 
 @pytest.mark.parametrize('storage', STORAGES)

@@ -7,9 +7,11 @@ is guaranteed (see docs/bags.md):
 - ``close()`` (the CLI calls it on SIGINT and SIGTERM): every message passed to ``write`` is in
   the bag, with final metadata.
 - SIGKILL or a crash: every message written before the last completed flush is in the bag and
-  the bag opens as it is (rosbags, ``ros2 bag info``). Flushes happen every ``flush_period``
-  seconds of the injected clock (checked on each write and by ``flush_if_due``) and whenever
-  ``chunk_bytes`` are pending.
+  the bag opens as it is (rosbags, ``ros2 bag info``). A message is flushed before it has been
+  pending ``flush_period`` seconds of the injected clock (the flush is due ``FLUSH_MARGIN`` of
+  the period early, checked on each write and by ``flush_if_due``, which the record loop calls
+  at ``flush_due_in()``), and whenever ``chunk_bytes`` are pending: a SIGKILL loses less than
+  ``flush_period`` seconds.
 - A disk error: ``write`` or ``flush`` raises BagWriteError naming the path; the bag keeps the
   state of the last good flush and the recorder refuses further writes.
 """
@@ -34,10 +36,15 @@ from worm_common.type_names import normalize_type_name
 from worm_dds.typestore import typestore
 
 
-__all__ = ['BagRecorder', 'RecorderStats', 'format_progress']
+__all__ = ['BagRecorder', 'FLUSH_MARGIN', 'RecorderStats', 'format_progress']
 
 #: What a full disk or a vanished file raises below the recorder.
 _IO_ERRORS = (OSError, WriterError, sqlite3.Error)
+
+
+#: How early, as a share of ``flush_period``, pending messages are flushed: what a flush, and
+#: the wake-up that starts it, may take without a SIGKILL losing more than the period.
+FLUSH_MARGIN = 0.1
 
 
 @dataclass(frozen=True)
@@ -94,7 +101,8 @@ class BagRecorder:
         self._state = 'new'
         self._error = ''
         self._durable = 0
-        self._last_flush = 0.0
+        #: Clock at the first write since the last flush; None: nothing pending.
+        self._pending_since: float | None = None
 
     def open(self) -> BagRecorder:
         """Create the bag directory (must not exist) with an empty, readable bag."""
@@ -108,7 +116,6 @@ class BagRecorder:
                 raise BagWriteError(f'cannot create bag {self.path}: {err}', str(self.path)) \
                     from err
             self._state = 'open'
-            self._last_flush = self._clock()
         return self
 
     def add_topic(self, name: str, type_name: str,
@@ -157,8 +164,9 @@ class BagRecorder:
             except _IO_ERRORS as err:
                 self._fail_locked(err)
                 raise BagWriteError(self._error, str(self.path)) from err
-            if (self._clock() - self._last_flush >= self.flush_period
-                    or self._w.pending_bytes() >= self.chunk_bytes):
+            if self._pending_since is None:
+                self._pending_since = self._clock()
+            if self._due_in_locked() <= 0 or self._w.pending_bytes() >= self.chunk_bytes:
                 self._flush_locked()
 
     def flush(self) -> None:
@@ -168,10 +176,21 @@ class BagRecorder:
             self._flush_locked()
 
     def flush_if_due(self) -> None:
-        """Flush if ``flush_period`` has passed; for a timer when no messages arrive."""
+        """Flush if pending messages are due (see the module docstring); for a timer."""
         with self._lock:
-            if self._state == 'open' and self._clock() - self._last_flush >= self.flush_period:
+            if self._state == 'open' and self._due_in_locked() <= 0:
                 self._flush_locked()
+
+    def flush_due_in(self) -> float:
+        """Seconds until the pending messages are due for a flush (inf: none pending)."""
+        with self._lock:
+            return self._due_in_locked() if self._state == 'open' else float('inf')
+
+    def _due_in_locked(self) -> float:
+        if self._pending_since is None:
+            return float('inf')
+        early = self.flush_period * (1.0 - FLUSH_MARGIN)
+        return self._pending_since + early - self._clock()
 
     def stats(self) -> RecorderStats:
         """Counts per topic, size and duration so far."""
@@ -230,7 +249,7 @@ class BagRecorder:
             self._fail_locked(err)
             raise BagWriteError(self._error, str(self.path)) from err
         self._durable = sum(self._w.counts.values())
-        self._last_flush = self._clock()
+        self._pending_since = None
 
     def _fail_locked(self, err: BaseException) -> None:
         self._error = (f'writing bag {self.path} failed: {err}; the bag keeps the '

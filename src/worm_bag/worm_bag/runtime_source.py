@@ -70,6 +70,9 @@ class RuntimeSource:
         self._waiter = ros.GraphWaiter(self._node.context)
         self._thread = threading.Thread(target=self._spin, daemon=True, name='recorder-spin')
         self._thread.start()
+        # What the first subscription to a type costs (its module's import, its definition),
+        # paid now while nothing is discovered yet, not between discovery and the first message.
+        threading.Thread(target=_warm_up, daemon=True, name='recorder-warm-up').start()
 
     def _spin(self) -> None:
         try:
@@ -105,10 +108,10 @@ class RuntimeSource:
     def wait_for_change(self, timeout: float) -> bool:
         """Sleep until discovery changes (True), a signal or shutdown (True) or the timeout.
 
-        Event-driven on the DDS backend; under rclpy it sleeps out the timeout and says True
-        (``worm_common.ros.GraphWaiter``), so that the record loop looks at the graph every
-        time. True as well once the subscription thread has failed, so that the loop's next
-        ``topics()`` reports it.
+        Event-driven on the DDS backend; under rclpy it sleeps ``ros.GRAPH_POLL_S`` at most
+        and says True (``worm_common.ros.GraphWaiter``), so that the record loop looks at the
+        graph that often. True as well once the subscription thread has failed, so that the
+        loop's next ``topics()`` reports it.
         """
         return bool(self._waiter.wait(timeout)) or self._failure is not None
 
@@ -141,6 +144,18 @@ class RuntimeSource:
         self._thread.join(timeout=5.0)
         self._node.destroy_node()
         self._ros.try_shutdown()
+
+
+def _warm_up() -> None:
+    """Load the message classes of the project's topics and the bag's type store."""
+    from worm_common import messages
+    from worm_dds.typestore import typestore
+    typestore()
+    for type_name in messages.CLASSES.values():
+        try:
+            messages.get(type_name)
+        except Exception:  # a type this install lacks is met, and reported, when subscribed
+            pass
 
 
 def make_source(args: argparse.Namespace) -> RuntimeSource:

@@ -65,7 +65,14 @@ class RecordSession:
     record_all: bool = False
     #: Messages that could not be written (disk error); the CLI reports them.
     errors: list[str] = field(default_factory=list)
+    #: Seconds from the last look at the graph that did not show a topic (the session's start
+    #: for one there at the first look) to its first message: how late recording started, at
+    #: most, after its publisher was discovered.
+    start_delay: dict[str, float] = field(default_factory=dict)
+    clock: Callable[[], float] = time.monotonic
     _subscribed: set[str] = field(default_factory=set)
+    _unseen_since: dict[str, float] = field(default_factory=dict)
+    _last_look: float | None = None
 
     def __post_init__(self) -> None:
         if not self.names and not self.record_all:
@@ -74,6 +81,7 @@ class RecordSession:
     def poll(self) -> list[DiscoveredTopic]:
         """Subscribe to newly discovered matching topics; returns the new ones."""
         new = []
+        looked, self._last_look = self._last_look, self.clock()
         for topic in self.source.topics():
             if topic.name in self._subscribed:
                 continue
@@ -81,6 +89,7 @@ class RecordSession:
                 continue
             self.recorder.add_topic(topic.name, topic.type_name, topic.offered_qos,
                                     msgdef=topic.msgdef, type_hash=topic.type_hash)
+            self._unseen_since[topic.name] = self._last_look if looked is None else looked
             self.source.subscribe(topic, self._on_message)
             self._subscribed.add(topic.name)
             new.append(topic)
@@ -91,6 +100,8 @@ class RecordSession:
         return [n for n in self.names if n not in self._subscribed]
 
     def _on_message(self, topic: str, data: bytes, receive_time_ns: int) -> None:
+        if topic not in self.start_delay and topic in self._unseen_since:
+            self.start_delay[topic] = self.clock() - self._unseen_since[topic]
         try:
             self.recorder.write(topic, data, receive_time_ns)
         except BagError as err:
@@ -124,16 +135,21 @@ def run_record(session: RecordSession, stop: threading.Event, *,
                 # Over itself on a terminal; one line each where it is a log (a launch, a pipe).
                 _say(progress, format_progress(recorder.stats()),
                      end='\r' if progress.isatty() else '\n')
+            # Wake for the next flush too: a SIGKILL must not lose more than the flush period.
+            wait = max(0.0, min(discovery_period, recorder.flush_due_in()))
             if wait_for_change is None:
-                stop.wait(discovery_period)
+                stop.wait(wait)
             else:
-                changed = bool(wait_for_change(discovery_period))
+                changed = bool(wait_for_change(wait))
     finally:
         session.source.close()
         stats = recorder.close()
     if session.errors:
         raise BagWriteError(session.errors[0], str(recorder.path))
-    _say(progress, format_progress(stats))
+    for name, delay in sorted(session.start_delay.items()):
+        _say(progress, f'{name}: recorded from {delay:.3f} s after its publisher was '
+                       'discovered, at most')
+    _say(progress, format_progress(stats))    # the last line: what the bag holds
     return stats
 
 

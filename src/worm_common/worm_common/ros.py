@@ -131,15 +131,20 @@ def _rclpy_version() -> str:
         return 'unknown'
 
 
+#: Longest sleep of a graph wait under rclpy, which has no public wait on graph events: a
+#: publisher that appears is seen within this (the recorder subscribes to it then).
+GRAPH_POLL_S = 0.1
+
+
 class _SleepingGraphWaiter:
-    """rclpy has no public wait on graph events: ``wait`` sleeps out the timeout."""
+    """rclpy has no public wait on graph events: ``wait`` sleeps ``GRAPH_POLL_S`` at most."""
 
     def __init__(self, context: object, entities: Sequence[object] = ()) -> None:
         self._context = context
 
     def wait(self, timeout_sec: float) -> bool:
-        """Sleep ``timeout_sec``; True: the graph may have changed, look again."""
-        time.sleep(timeout_sec)
+        """Sleep up to ``timeout_sec`` (GRAPH_POLL_S at most); True: the graph may have changed."""
+        time.sleep(max(0.0, min(timeout_sec, GRAPH_POLL_S)))
         return True
 
     def close(self) -> None:

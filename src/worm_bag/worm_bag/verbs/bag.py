@@ -13,7 +13,7 @@ load is left out with a warning, so recording never depends on it.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
 from importlib.metadata import entry_points
@@ -98,8 +98,19 @@ def record_with(source: MessageSource, args: argparse.Namespace,
     if session.waiting_for():
         print('waiting for: ' + ', '.join(session.waiting_for()), file=sys.stderr)
     with stop_on_signals(stop):
-        run_record(session, stop, progress=sys.stderr)
+        stats = run_record(session, stop, progress=sys.stderr)
+    if stats.total == 0:
+        return _nothing_recorded(recorder, session.waiting_for())
     return 0
+
+
+def _nothing_recorded(recorder: BagRecorder, waiting_for: Sequence[str] = ()) -> int:
+    """Say that the bag holds no message (and what never appeared); the exit status, 1."""
+    why = (f'no publisher of {", ".join(waiting_for)} appeared' if waiting_for
+           else 'no message arrived')
+    print(f'worm bag record: nothing recorded: {why}; {recorder.path} is an empty bag',
+          file=sys.stderr)
+    return 1
 
 
 def _record(args: argparse.Namespace) -> int:
@@ -121,7 +132,7 @@ def _record(args: argparse.Namespace) -> int:
         except BaseException:
             recorder.close()
             raise
-        if source is None:
+        if source is None:     # stopped before the first subscription
             recorder.close()
-            return 0
+            return _nothing_recorded(recorder, args.topics)
         return record_with(source, args, recorder, stop)

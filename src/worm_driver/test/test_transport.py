@@ -14,7 +14,8 @@ from worm_driver.errors import (
 )
 from worm_driver.protocol import BROADCAST_ID, Command, FaultFlag, ServoMode
 from worm_driver.registers import read_registers
-from worm_driver.servo import move_start_all, scan, Servo, set_id, stop_all
+from worm_driver.scan import scan
+from worm_driver.servo import move_start_all, Servo, set_id, stop_all
 from worm_driver.transport import Bus, BusSettings, EchoMode
 from worm_driver.virtual import Faults
 
@@ -158,8 +159,9 @@ def test_two_servos_on_one_id_collide_and_are_flagged_by_scan(make_bus):
     bus, _ = make_bus(timeout=0.01, retries=0, ids=(1, 2, 3), faults=Faults(duplicate={2}))
     with pytest.raises(CorruptReplyError, match='two servos on one ID'):
         Servo(bus, 2).position()
-    result = scan(bus, range(0, 6), timeout=0.01, retries=0)
-    assert result.present == (1, 2, 3) and result.duplicates == (2,)
+    result = scan(bus, range(0, 6), timeout=0.01)
+    # colliding replies are never valid: no valid reply on every attempt, not a "duplicate"
+    assert result.present == (1, 3) and result.garbled == (2,) and result.duplicates == ()
 
 
 def test_stalled_servo_does_not_move_and_heats(make_bus):
@@ -215,7 +217,7 @@ def test_echo_off_mode_on_an_echoing_line_finds_the_reply_and_names_the_echo(mak
     with pytest.raises(ServoNotFoundError, match=r'no reply .*the adapter echoes; set echo on'):
         Servo(bus, 6).position()
     result = scan(bus, range(0, 7), timeout=0.01, retries=0)
-    assert result.present == (1, 2) and result.duplicates == ()
+    assert result.present == (1, 2) and result.flagged == ()
 
 
 @pytest.mark.parametrize('mode', [EchoMode.ON, EchoMode.AUTO])

@@ -26,7 +26,7 @@ def test_scan_lists_present_ids_and_flags_duplicates(make_vbus, capsys):
     rc, out, _ = _run(capsys, 'bus', 'scan', '--port', str(vbus.link), '--ids', '0-5',
                       '--timeout', '0.01', '--retries', '0')
     assert rc == 1
-    assert out.splitlines()[:2] == ['1', '2'] and 'DUPLICATE' in out.splitlines()[2]
+    assert out.splitlines()[:2] == ['1', '2'] and 'NO VALID REPLY' in out.splitlines()[2]
 
 
 def test_read_json_has_every_register_of_every_servo(make_vbus, capsys):
@@ -50,7 +50,8 @@ def test_read_reports_an_unanswered_register_alone_with_its_error(make_vbus, cap
     rc, out, _ = _run(capsys, 'bus', 'read', '--port', str(vbus.link), '--ids', '1',
                       '--timeout', '0.01', '--retries', '0')
     lines = {line.split()[0]: line for line in out.splitlines()[1:]}
-    assert 'error: servo 1: no reply' in lines['preset'] and lines['position'].endswith(' 498')
+    assert 'error: servo 1: no reply' in lines['preset']
+    assert lines['position'].endswith(' 498 units = 119.52° (joint_1 +0.000 rad)')
 
 
 def test_scan_of_every_id_takes_a_few_seconds_by_default(make_vbus, capsys):
@@ -75,7 +76,7 @@ def test_move_in_radians_uses_the_joint_mapping(make_vbus, capsys, wait_for):
     vbus = make_vbus()
     rc, out, _ = _run(capsys, 'bus', 'move', '--port', str(vbus.link), '2', '0.24', '--radians',
                       '--time-ms', '0')
-    assert rc == 0 and 'moving to 472 units' in out
+    assert rc == 0 and 'moving from 415 to 472 units' in out
     assert wait_for(lambda: vbus.servo(2).last_move == (472, 0))
 
 

@@ -138,7 +138,9 @@ def test_stop_applies_on_shutdown_last_and_says_so(make_worker, wait_for, caplog
     assert wait_for(lambda: all(s.loaded for s in vbus.servos))
     assert worker.stop() is None
     assert worker.driver.state is DriverState.SHUTDOWN
-    assert f'bus shut down: on_shutdown {action} sent to every servo' in caplog.messages
+    what = 'answered after it' if action == 'hold' else 'read back unloaded'
+    assert f'bus shut down: on_shutdown {action} sent to every servo; all 5 {what}' \
+        in caplog.messages
     assert wait_for(lambda: all(s.loaded is loaded for s in vbus.servos))
     assert worker.reconfigure(worker.driver.config) == 'the bus worker is not running'
 
@@ -182,7 +184,8 @@ def test_a_publish_that_fails_once_the_context_closed_ends_the_worker_quietly(ma
     assert wait_for(lambda: not worker._thread.is_alive())
     assert worker.driver.state is DriverState.SHUTDOWN and not recorder.failed.is_set()
     assert worker.stop() is None
-    assert 'bus shut down: on_shutdown hold sent to every servo' in caplog.messages
+    assert 'bus shut down: on_shutdown hold sent to every servo; all 5 answered after it' \
+        in caplog.messages
 
 
 def test_the_read_rate_counts_the_stamps_of_the_last_span():

@@ -28,6 +28,7 @@ from worm_driver.errors import BusError, DriverError, PortError, ReconfigureErro
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
 from worm_driver.link import Link, OPEN_ERRORS, open_serial
 from worm_driver.moves import first_move_ms, plan_moves
+from worm_driver.outage import LOSS_GRACE, OutageLog, ShutdownReport
 from worm_driver.protocol import BROADCAST_ID, Command
 from worm_driver.servo import Servo, stop_all
 from worm_driver.servo_ledger import Event, ServoLedger
@@ -96,6 +97,13 @@ class BusDriver:
         self._events: list[tuple[Level, str]] = []
         self._window = CounterWindow(DIAGNOSTICS_WINDOW)
         self.last_error = ''
+        self._outage = OutageLog(config.port)
+        #: A lost port's ERROR line, held until (clock time, line) unless a shutdown begins.
+        self._loss_line: tuple[float, str] | None = None
+        self._report: ShutdownReport | None = None
+        #: Whether the node is shutting down (the worker sets it: stop requested or context
+        #: closed); a port lost then is logged as such, at WARN.
+        self.stopping: Callable[[], bool] = lambda: False
 
     @property
     def state(self) -> DriverState:
@@ -143,6 +151,7 @@ class BusDriver:
         sample = None
         telemetry = False
         now = self._clock()
+        self._log_loss(now)
         if not self._shut and self._connected(now):
             self._guard(lambda: self._watchdog(now))
             sample = self._guard(lambda: self._read_positions(now))
@@ -181,14 +190,59 @@ class BusDriver:
         self._ledger.retry_by(now + config.missing_retry)
         return changed
 
-    def shutdown(self) -> None:
-        """Apply ``on_shutdown`` (hold or unload) and close the port; idempotent."""
-        if self._shut:
-            return
-        if self._bus is not None:
-            self._guard(lambda: self._safe_action(self.config.on_shutdown))
-            self._link.close()
+    def shutdown(self) -> ShutdownReport:
+        """
+        Apply ``on_shutdown`` (hold or unload), check it, close the port; idempotent.
+
+        The check: every servo is read once after it (POS_READ for hold, LOAD_OR_UNLOAD_READ
+        reading unloaded for unload). A port lost now is logged at WARN, not as an outage.
+        """
+        if self._report is not None:
+            return self._report
+        action = self.config.on_shutdown
+        stopping, self.stopping = self.stopping, lambda: True
+        try:
+            self._log_loss(self._clock())
+            if self._bus is None:
+                report = ShutdownReport(action.value, sent=False, error=self.last_error,
+                                        connected=self._link.connects > 0)
+            else:
+                report = self._apply_on_shutdown()
+        finally:
+            self.stopping = stopping
+        self._link.close()
         self._shut = True
+        self._report = report
+        return report
+
+    def _apply_on_shutdown(self) -> ShutdownReport:
+        action = self.config.on_shutdown
+        try:
+            self._safe_action(action)
+        except PortError as err:
+            self._disconnect(err)
+            return ShutdownReport(action.value, sent=False, error=str(err))
+        except BusError as err:  # an echo-on write may fail short of the port
+            return ShutdownReport(action.value, sent=False, error=str(err))
+        confirmed: list[int] = []
+        for sid in self.mapping.ids:
+            bus = self._bus
+            if bus is None:
+                break
+            command = Command.POS_READ if action is SafeAction.HOLD else \
+                Command.LOAD_OR_UNLOAD_READ
+            try:
+                value = bus.read(sid, command, retries=0)[0]
+            except PortError as err:
+                self._disconnect(err)
+                break
+            except BusError:
+                continue
+            if action is SafeAction.HOLD or value == 0:
+                confirmed.append(sid)
+        unconfirmed = tuple(i for i in self.mapping.ids if i not in confirmed)
+        return ShutdownReport(action.value, sent=True, confirmed=tuple(confirmed),
+                              unconfirmed=unconfirmed)
 
     def statuses(self) -> tuple[ServoStatus, ...]:
         """A snapshot of every servo's status, in joint order."""
@@ -201,6 +255,9 @@ class BusDriver:
         The failure ratio and the skipped telemetry cover the last :data:`DIAGNOSTICS_WINDOW`.
         """
         now = self._clock()
+        offline = ''
+        if self._bus is None:
+            offline = 'port lost' if self._link.connects else 'port unavailable'
         counters = self._bus.counters.as_dict() if self._bus is not None else {}
         ratio, skipped = self._window.since(self._counts(now))
         sweep = self._telemetry.last_sweep
@@ -211,7 +268,8 @@ class BusDriver:
                         read_cycles=self._window.cycles,
                         reply_timeout=self._bus.reply_timeout if self._bus is not None else None,
                         on_timeout=self.config.on_timeout.value)
-        return [bus_health(bus)] + [servo_health(s, self.limits, now) for s in self.statuses()]
+        return [bus_health(bus)] + [servo_health(s, self.limits, now, offline)
+                                    for s in self.statuses()]
 
     def _counts(self, now: float) -> Counts:
         c = self._bus.counters if self._bus is not None else None
@@ -237,9 +295,16 @@ class BusDriver:
         """Connected, or connected now if the reconnect backoff allows."""
         if self._bus is not None:
             return True
+        tried = self._link.attempts
         if not self._link.connect(self.config, now):
             self.last_error = self._link.error
+            if self._link.attempts > tried:  # an open failed now, not the backoff waiting
+                self._log_outage(now)
             return False
+        self._log_loss(now, force=True)  # the loss before the reconnect, in that order
+        back = self._outage.connected(now)
+        if back:
+            self._log.info(back)
         self._forget_targets()  # the servos may have lost power: LOAD, hold where they are
         if self._mode is DriverState.ACTIVE:
             self._mode = DriverState.IDLE  # the next move is a first move
@@ -268,8 +333,39 @@ class BusDriver:
 
     def _disconnect(self, err: Exception) -> None:
         self.last_error = str(err)
-        if self._link.drop():
-            self._event(Level.ERROR, f'bus: port lost ({err}); reconnecting')
+        if not self._link.drop():
+            return
+        now = self._clock()
+        self._outage.lost(now)
+        if self.stopping():
+            self._log.warning(f'bus: port lost while shutting down ({err})')
+            return
+        # /diagnostics at once; the log line once it is clear no shutdown caused the loss
+        self._events.append((Level.ERROR, f'bus: port lost ({err})'))
+        self._loss_line = (now + LOSS_GRACE, f'bus: port lost ({err}); reconnecting')
+
+    def _log_loss(self, now: float, force: bool = False) -> None:
+        """Log a held port-lost line: as an ERROR once its grace passed, at WARN if stopping."""
+        if self._loss_line is None:
+            return
+        due, line = self._loss_line
+        if self.stopping():
+            self._loss_line = None
+            self._log.warning(line.replace('; reconnecting', ' while shutting down'))
+        elif now >= due or force:
+            self._loss_line = None
+            self._log.error(line)
+
+    def _log_outage(self, now: float) -> None:
+        """A failed open: the outage's first line at once (an event), then throttled."""
+        if self.stopping():
+            return
+        first = not self._outage.active
+        line = self._outage.failed(now, self._link.error)
+        if line is not None and first:
+            self._event(Level.ERROR, line)
+        elif line is not None:
+            self._log.error(line)
 
     def _send_moves(self, targets: dict[int, int], time_ms: int) -> None:
         """Preset every joint (unnamed ones hold; see :mod:`worm_driver.moves`), start them."""

@@ -90,12 +90,21 @@ def _fmt(value: object) -> str:
     return str(value)
 
 
-def servo_health(status: ServoStatus, limits: HealthLimits, now: float) -> Health:
-    """Level by thresholds: missing or out-of-range ERROR, near limits WARN, old data STALE."""
+def servo_health(status: ServoStatus, limits: HealthLimits, now: float,
+                 offline: str = '') -> Health:
+    """
+    Level by thresholds: missing or out-of-range ERROR, near limits WARN, old data STALE.
+
+    ``offline`` (why the port is closed, e.g. 'port lost'): STALE with that reason, whatever the
+    last readings said: nothing of it is current.
+    """
     values = tuple((k, _fmt(getattr(status, k))) for k in (
         'position', 'temperature', 'voltage', 'loaded', 'consecutive_failures', 'failures',
         'timeouts', 'bad_replies', 'missing', 'safe', 'last_error'))
     name = f'bus: servo {status.servo_id} ({status.joint})'
+    if offline:
+        age = 'never' if status.last_reply is None else f'{now - status.last_reply:.1f} s ago'
+        return Health(name, Level.STALE, f'{offline} (last reply {age})', values)
     problems: list[tuple[Level, str]] = []
     if status.missing:
         problems.append((Level.ERROR, f'not answering ({status.consecutive_failures} failed '

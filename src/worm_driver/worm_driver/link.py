@@ -38,6 +38,8 @@ class Link:
         self.reconnects = 0
         #: Why the last open failed ('' if none did yet).
         self.error = ''
+        #: Opens tried (failed or not).
+        self.attempts = 0
 
     def connect(self, config: BusConfig, now: float) -> bool:
         """Open ``config``'s port if the backoff allows; True if it is open now. Never raises."""
@@ -45,6 +47,7 @@ class Link:
             return True
         if now < self._next_try:
             return False
+        self.attempts += 1
         try:
             transport = self._open_port(config)
         except OPEN_ERRORS as err:

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 from worm_driver.errors import (
     BusError,
-    CorruptReplyError,
     DuplicateIdError,
     ProtocolError,
     ServoNotFoundError,
@@ -21,8 +20,7 @@ from worm_driver.protocol import BROADCAST_ID, Command, FaultFlag, MAX_ID, Servo
 from worm_driver.transport import Bus
 
 
-__all__ = ['SCAN_RETRIES', 'SCAN_TIMEOUT', 'MotorMode', 'ScanResult', 'Servo', 'move_start_all',
-           'scan', 'set_id', 'stop_all']
+__all__ = ['MotorMode', 'Servo', 'move_start_all', 'set_id', 'stop_all']
 
 C = Command
 
@@ -194,39 +192,6 @@ def move_start_all(bus: Bus) -> None:
 def stop_all(bus: Bus) -> None:
     """Broadcast MOVE_STOP."""
     bus.write(BROADCAST_ID, C.MOVE_STOP)
-
-
-@dataclass(frozen=True)
-class ScanResult:
-    """IDs that answered, and IDs whose replies collided (likely two servos on one ID)."""
-
-    present: tuple[int, ...]
-    duplicates: tuple[int, ...]
-
-
-#: A scan's own attempt timeout [s] and retries: an LX-16A answers within ~2 ms of the request
-#: through a USB/TTL board, so 0..253 takes ~3 s (an FTDI adapter at its default 16 ms latency
-#: timer needs ``timeout=0.03``).
-SCAN_TIMEOUT = 0.012
-SCAN_RETRIES = 0
-
-
-def scan(bus: Bus, ids: range | tuple[int, ...] = range(MAX_ID + 1),
-         timeout: float = SCAN_TIMEOUT, retries: int = SCAN_RETRIES) -> ScanResult:
-    """Ask each ID for ID_READ; corrupt replies flag a probable duplicate ID."""
-    present: list[int] = []
-    duplicates: list[int] = []
-    for servo_id in ids:
-        try:
-            bus.transact(servo_id, C.ID_READ, timeout=timeout, retries=retries)
-        except CorruptReplyError:
-            duplicates.append(servo_id)
-            present.append(servo_id)
-        except BusError:
-            continue
-        else:
-            present.append(servo_id)
-    return ScanResult(tuple(present), tuple(duplicates))
 
 
 def set_id(bus: Bus, new_id: int, window: float = 0.05) -> int:

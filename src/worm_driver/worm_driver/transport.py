@@ -217,6 +217,10 @@ class Bus:
         #: attempt succeeded), so a caller can tell timeouts from bad replies per servo.
         self.last_failures: tuple[BusError, ...] = ()
 
+    def clock(self) -> float:
+        """Now on the bus's clock [s] (the one its timeouts run on)."""
+        return self._clock()
+
     @property
     def reply_timeout(self) -> float:
         """The timeout the next read attempt gets (see :class:`ReplyTimer`)."""

@@ -94,7 +94,7 @@ class BusWorker:
         self.dropped = self.refused = 0
         self._reads: deque[float] = deque(maxlen=256)
         self._next_states = self._next_diagnostics = clock()
-        self._shut_down_on_bus = False
+        driver.stopping = self._is_stopping
         #: The unexpected error that ended the worker, if one did.
         self.error: Exception | None = None
         self._thread = threading.Thread(target=self._work, name='bus-worker', daemon=True)
@@ -127,13 +127,14 @@ class BusWorker:
         if self._thread.is_alive():
             self._log.error(f'bus worker did not stop within {timeout:g} s; on_shutdown not '
                             'confirmed')
-        elif self._shut_down_on_bus:
-            action = self.driver.config.on_shutdown.value
-            self._log.info(f'bus shut down: on_shutdown {action} sent to every servo')
         else:
-            self._log.warning('bus shut down while the port was unavailable: on_shutdown not '
-                              'applied')
+            well, line = self.driver.shutdown().line()  # the report of the shutdown it made
+            (self._log.info if well else self._log.warning)(line)
         return self.error
+
+    def _is_stopping(self) -> bool:
+        """Stop requested, or the ROS context closed (so the node is going down)."""
+        return self._stopping or not self._outputs.publishing()
 
     def values(self) -> dict[str, str]:
         """The worker's key/values for the bus status (actions, read rate, refused, dropped)."""
@@ -154,7 +155,6 @@ class BusWorker:
 
     def _shut_down(self, reason: str) -> None:
         self._handover.refuse_all(reason)
-        self._shut_down_on_bus = self.driver.bus is not None
         self.driver.shutdown()
 
     def _run(self) -> None:

@@ -18,14 +18,16 @@ from typing import Any, Callable
 
 import yaml  # type: ignore[import-untyped, unused-ignore]  # no types-PyYAML here
 
-from worm_driver.errors import BusError, EmulatorError, PortError
-from worm_driver.mapping import JointMapping
+from worm_driver.errors import BusError, EmulatorError, MappingError, PortError
+from worm_driver.mapping import JointMap, JointMapping
+from worm_driver.readout import describe
 from worm_driver.registers import read_registers
-from worm_driver.servo import scan, SCAN_RETRIES, SCAN_TIMEOUT, Servo, set_id
+from worm_driver.scan import scan, SCAN_RETRIES, SCAN_TIMEOUT, ScanResult
+from worm_driver.servo import Servo, set_id
 from worm_driver.transport import Bus, BusSettings, EchoMode
 
 
-__all__ = ['parse_ids', 'register']
+__all__ = ['parse_ids', 'register', 'scan_lines']
 
 
 def parse_ids(text: str) -> tuple[int, ...]:
@@ -64,15 +66,40 @@ def _with_bus(run: Callable[[Bus, argparse.Namespace], int]) -> Callable[[argpar
     return func
 
 
+def scan_lines(result: ScanResult, asked: int) -> list[str]:
+    """``worm bus scan``'s output: one line per ID found or flagged, then the summary."""
+    lines = []
+    for sid in sorted(set(result.present) | set(result.garbled)):
+        note = ''
+        if sid in result.duplicates:
+            note = '  DUPLICATE: two valid replies to one request, more than one servo has this ID'
+        elif sid in result.garbled:
+            note = ('  NO VALID REPLY: bad replies on every attempt (two servos on this ID, or a '
+                    'bad line)')
+        lines.append(f'{sid}{note}')
+    lines.append(f'{len(result.present)} servo(s) answered of {asked} ID(s) asked; '
+                 f'{len(result.recovered)} needed retries (of {len(result.retried)} asked '
+                 f'again), {len(result.duplicates)} duplicate(s), {len(result.garbled)} '
+                 'without a valid reply')
+    return lines
+
+
 def _scan(bus: Bus, args: argparse.Namespace) -> int:
     result = scan(bus, args.ids, timeout=args.timeout, retries=args.retries)
-    for sid in result.present:
-        note = '  DUPLICATE: replies collide, more than one servo has this ID' \
-            if sid in result.duplicates else ''
-        print(f'{sid}{note}')
+    *ids, summary = scan_lines(result, len(set(args.ids)))
+    for line in ids:
+        print(line)
+    print(summary, file=sys.stderr)
     if not result.present:
         print('no servo answered', file=sys.stderr)
-    return 0 if result.present and not result.duplicates else 1
+    return 0 if result.present and not result.flagged else 1
+
+
+def _joint(servo_id: int) -> JointMap | None:
+    try:
+        return JointMapping.from_robot().by_id(servo_id)
+    except MappingError:
+        return None
 
 
 def _read(bus: Bus, args: argparse.Namespace) -> int:
@@ -84,9 +111,12 @@ def _read(bus: Bus, args: argparse.Namespace) -> int:
     else:
         for sid, regs in rows.items():
             errors = regs.pop('errors')
-            print(f'servo {sid}:')
+            joint = _joint(sid)
+            print(f'servo {sid}:' + (f' ({joint.name})' if joint else ''))
             for key, value in regs.items():
-                print(f'  {key:18} {value if key not in errors else "error: " + errors[key]}')
+                text = describe(key, value, joint) if key not in errors else \
+                    'error: ' + errors[key]
+                print(f'  {key:18} {text}')
     return 0 if complete else 1
 
 
@@ -94,8 +124,29 @@ def _move(bus: Bus, args: argparse.Namespace) -> int:
     units = args.position
     if args.radians:
         units = JointMapping.from_robot().by_id(args.id).to_units(float(args.position))
-    Servo(bus, args.id).move(int(units), args.time_ms)
-    print(f'servo {args.id}: moving to {int(units)} units over {args.time_ms} ms')
+    servo = Servo(bus, args.id)
+    try:
+        start = servo.position()  # an absent servo must not be reported as moving
+    except PortError:
+        raise
+    except BusError as err:
+        print(f'worm bus move: error: servo {args.id} did not answer on {args.port}, not moved '
+              f'({err})', file=sys.stderr)
+        return 1
+    servo.move(int(units), args.time_ms)
+    try:
+        taken = servo.read_move()
+    except PortError:
+        raise
+    except BusError as err:
+        print(f'worm bus move: error: servo {args.id} answered, then not when asked whether it '
+              f'took the move ({err})', file=sys.stderr)
+        return 1
+    if taken != (int(units), args.time_ms):
+        print(f'worm bus move: error: servo {args.id} reports move {taken}, not the '
+              f'{(int(units), args.time_ms)} sent', file=sys.stderr)
+        return 1
+    print(f'servo {args.id}: moving from {start} to {int(units)} units over {args.time_ms} ms')
     return 0
 
 
@@ -141,11 +192,21 @@ def _emulate(args: argparse.Namespace) -> int:
     from worm_driver.virtual import parse_faults, VirtualBus
     from worm_driver.virtual.server import install_signal_handlers
 
-    faults = parse_faults(args.fault or '')
     stop = threading.Event()
-    with VirtualBus(args.link, args.ids, echo=args.echo, wire_timing=args.wire_timing,
-                    faults=faults, reply_latency=args.latency, baud=args.baud,
-                    poll=args.poll) as vbus:
+    try:
+        vbus = VirtualBus(args.link, args.ids, echo=args.echo, wire_timing=args.wire_timing,
+                          faults=parse_faults(args.fault or ''), reply_latency=args.latency,
+                          baud=args.baud, poll=args.poll)
+    except EmulatorError as err:  # a usage error: one line, exit 2 (as argparse's own)
+        print(f'{args.error_prefix}: error: {err}', file=sys.stderr)
+        return 2
+    try:
+        vbus.start()
+    except EmulatorError as err:
+        vbus.stop()  # closes what the bus opened
+        print(f'{args.error_prefix}: error: {err}', file=sys.stderr)
+        return 2
+    try:
         install_signal_handlers(vbus)
         # SIGINT and SIGTERM only set the stop: a second Ctrl-C (terminal and launcher both
         # send one) must not interrupt closing the pty.
@@ -154,6 +215,8 @@ def _emulate(args: argparse.Namespace) -> int:
         print(vbus.link, flush=True)
         while not stop.wait(0.2):
             pass
+    finally:
+        vbus.stop()
     return 0
 
 
@@ -198,7 +261,7 @@ def _add_emulate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-
                    help='poll for the next request S s after each reply instead of sleeping: '
                         'exact request times, at a CPU cost (default 0)')
     p.add_argument('--fault', help='faults, e.g. drop=0.1,missing=3 (see docs/driver.md)')
-    p.set_defaults(func=_emulate)
+    p.set_defaults(func=_emulate, error_prefix='worm bus emulate')
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

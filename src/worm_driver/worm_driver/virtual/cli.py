@@ -30,6 +30,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='virtual_bus', add_help=False)
     register(parser.add_subparsers(dest='verb'))
     ns = parser.parse_args(['bus', 'emulate', *args])
+    ns.error_prefix = 'virtual_bus'
     # A process started in the background of a shell inherits SIGINT ignored; stop on it anyway.
     signal.signal(signal.SIGINT, signal.default_int_handler)
     try:

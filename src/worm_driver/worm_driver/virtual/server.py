@@ -36,7 +36,7 @@ from worm_driver.protocol import BROADCAST_ID, Command, Frame, MAX_ID
 from worm_driver.reader import FrameKind, FrameReader
 from worm_driver.virtual.faults import collide, Faults
 from worm_driver.virtual.model import VirtualServo
-from worm_driver.virtual.pty_link import close_linked_pty, open_linked_pty
+from worm_driver.virtual.pty_link import check_link, close_linked_pty, open_linked_pty
 
 
 __all__ = ['VirtualBus', 'install_signal_handlers']
@@ -58,6 +58,7 @@ class VirtualBus:
                  reply_latency: float = 0.0001, baud: int = 115200, poll: float = 0.0,
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.link = Path(link)
+        check_link(self.link)  # before any resource: a bad folder is a one-line error
         ids = tuple(ids)
         if not ids or len(set(ids)) != len(ids) or not all(0 <= i <= MAX_ID for i in ids):
             raise EmulatorError(f'virtual servo IDs {ids} must be unique and in 0..{MAX_ID}')

@@ -43,10 +43,13 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
     assert report['valid'] and report['twin']['dropped_s'] == 0.0
 
     assert math.degrees(report['joints']['rms_total_rad']) < TRACKING_RMS_DEG
-    controller = report['controllers']['a'][0]
+    assert report['error_convention'] == 'twin - hardware'
+    controller = report['controllers']['hardware'][0]
     assert math.degrees(controller['rms_total_rad']) < TRACKING_RMS_DEG
 
-    per_cycle = [100 * d for d in report['displacement']['a']['per_cycle_m']]
+    # The robot has no odometry of its own: the displacement is the twin's.
+    assert set(report['displacement']) == {'twin'}
+    per_cycle = [100 * d for d in report['displacement']['twin']['per_cycle_m']]
     assert len(per_cycle) == 2
     lo, hi = CYCLE_BAND_CM
     assert all(lo < d < hi for d in per_cycle), per_cycle

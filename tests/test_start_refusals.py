@@ -1,4 +1,4 @@
-"""A node that refuses its start-up parameters: one FATAL line with the cause, exit 1, no traceback."""
+"""A node that refuses its start-up parameters: one FATAL line with the cause, exit 1."""
 
 from __future__ import annotations
 

@@ -24,6 +24,8 @@ def _worm(*args: str) -> subprocess.CompletedProcess[str]:
     (['--max-lag', '-1'], 'argument --max-lag: -1 must be > 0'),
     (['--max-lag', 'nan'], 'argument --max-lag: nan is not finite'),
     (['--a', 'joint_states'], "topic_a 'joint_states': expected an absolute topic name"),
+    (['--odom-twin', 'twin/odom'], "odom_twin 'twin/odom': expected an absolute topic name"),
+    (['--odom-twin', '/worm/odom'], "odom and odom_twin are both '/worm/odom'"),
 ])
 def test_a_bad_compare_argument_is_a_one_line_usage_error(synthetic_bag, args: list[str],
                                                           says: str) -> None:

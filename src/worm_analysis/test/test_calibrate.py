@@ -26,7 +26,7 @@ from worm_description.robot import default_robot, RAD_PER_UNIT
 from worm_gait.cycle import plan_cycle
 from worm_sim.config import TwinConfig
 from worm_sim.twin import TwinCore
-from worm_sim.twin_params import build
+from worm_sim.twin_params import config_from
 
 
 T0 = 1_700_000_000.0
@@ -142,7 +142,7 @@ def test_friction_is_not_fitted_without_odometry(servo_fit):
 def test_params_file_is_read_by_the_twin_node_parameter_table(servo_fit):
     text = params_yaml(servo_fit)
     assert text.startswith('# worm bag calibrate')
-    _, config, _ = build(yaml.safe_load(text)['/**/twin']['ros__parameters'])
+    config = config_from(yaml.safe_load(text)['/**/twin']['ros__parameters'])
     assert config.servo_time_constant == pytest.approx(servo_fit.params.servo_time_constant,
                                                        abs=1e-5)
     assert config.servo.max_speed == pytest.approx(2.0, rel=0.1)

@@ -29,7 +29,7 @@ def test_compare_recovers_planted_lag_offset_and_error(synthetic_bag, planted, s
 
 def test_compare_recovers_displacement_per_cycle_against_eta(synthetic_bag, planted):
     run = planted()
-    d = build_report(str(synthetic_bag(run))).displacement['a']
+    d = build_report(str(synthetic_bag(run))).displacement['hardware']
     assert d.per_cycle.size == math.floor(run.duration / run.cycle_time) - 1 + 0  # complete ones
     np.testing.assert_allclose(d.per_cycle, run.actual, atol=2e-4)
     np.testing.assert_allclose(d.error, run.actual - run.eta, atol=2e-4)
@@ -37,7 +37,7 @@ def test_compare_recovers_displacement_per_cycle_against_eta(synthetic_bag, plan
 
 def test_compare_gives_tracking_metrics_per_control_law(synthetic_bag, planted):
     run = planted()
-    ctrls = build_report(str(synthetic_bag(run))).controllers['a']
+    ctrls = build_report(str(synthetic_bag(run))).controllers['hardware']
     assert [c.law for c in ctrls] == ['pd', 'pid']
     for c in ctrls:
         np.testing.assert_allclose(c.rms, np.abs(run.controller_error), atol=1e-12)
@@ -50,10 +50,11 @@ def test_two_runs_of_the_same_topic_are_aligned_from_their_starts(synthetic_bag,
     first = synthetic_bag(planted(), name='one')
     second = synthetic_bag(planted(start=1_800_000_000.0), name='two')
     report = build_report(str(first), str(second))
-    assert report.topic_a == report.topic_b == '/worm/joint_states'
+    assert [s.topic for s in report.streams] == ['/worm/joint_states'] * 2
+    assert [s.label for s in report.streams] == ['one', 'two']
     assert abs(report.joints.lag.lag) < 0.003
     assert report.joints.rms_total < 0.01  # same trajectory, different noise and jitter
-    assert set(report.displacement) == {'a', 'b'}
+    assert set(report.displacement) == {'one', 'two'}
 
 
 def test_lag_sign_is_positive_when_a_is_later():
@@ -125,8 +126,8 @@ def test_json_report_is_valid_and_in_si_units(synthetic_bag, planted):
     text = json.dumps(data)
     back = json.loads(text)
     assert back['joints']['per_joint']['joint_3']['offset_rad'] == pytest.approx(0.03, abs=2e-3)
-    assert back['displacement']['a']['per_cycle_m'][0] == pytest.approx(0.016, abs=2e-4)
-    assert back['controllers']['a'][0]['law'] == 'pd'
+    assert back['displacement']['hardware']['per_cycle_m'][0] == pytest.approx(0.016, abs=2e-4)
+    assert back['controllers']['hardware'][0]['law'] == 'pd'
 
 
 def _cli(argv):
@@ -149,8 +150,12 @@ def test_cli_compare_prints_markdown_and_writes_plots(synthetic_bag, tmp_path, c
 
 
 def test_cli_compare_json_parses(synthetic_bag, capsys):
-    assert _cli(['bag', 'compare', str(synthetic_bag()), '--json']) == 0
-    assert json.loads(capsys.readouterr().out)['b'] == '/worm/twin/joint_states'
+    path = str(synthetic_bag())
+    assert _cli(['bag', 'compare', path, '--json']) == 0
+    streams = json.loads(capsys.readouterr().out)['streams']
+    assert streams == {
+        'reference': {'label': 'hardware', 'topic': '/worm/joint_states', 'bag': path},
+        'compared': {'label': 'twin', 'topic': '/worm/twin/joint_states', 'bag': path}}
 
 
 def test_cli_record_without_a_runtime_says_so(capsys, monkeypatch):

@@ -3,7 +3,7 @@ The twin's loop health over a run, read from the ``/diagnostics`` it published i
 
 The twin node publishes one ``DiagnosticStatus`` named ``<node>: simulation`` per diagnostics
 window, with its real-time factor over the window and the time it dropped in total
-(worm_sim.twin_loop.loop_health). A comparison made while the twin fell behind real time is not
+(worm_sim.health.loop_health). A comparison made while the twin fell behind real time is not
 a comparison with the robot's twin: :func:`twin_loop` gathers those windows and
 :attr:`TwinLoop.valid` says whether the run kept time.
 """

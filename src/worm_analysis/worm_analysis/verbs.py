@@ -18,30 +18,26 @@ from worm_analysis.report import to_dict, to_markdown
 __all__ = ['add_calibrate', 'add_compare', 'output_folder_problem']
 
 
-def _positive(kind: type) -> Any:
-    """An argparse type: a finite ``kind`` (float or int) > 0, else a one-line usage error."""
-    def parse(text: str) -> Any:
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f'{text} is not finite')
-        if value <= 0:
-            raise argparse.ArgumentTypeError(f'{text} must be > 0')
-        return value
-    parse.__name__ = f'positive {kind.__name__}'
-    return parse
-
-
-def _finite(text: str) -> float:
+def _number(text: str, kind: type = float) -> Any:
+    """``text`` as a finite ``kind`` (float or int), else a one-line usage error."""
     try:
-        value = float(text)
+        value = kind(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f'{text} is not finite')
     return value
+
+
+def _positive(kind: type) -> Any:
+    """An argparse type: a finite ``kind`` > 0."""
+    def parse(text: str) -> Any:
+        value = _number(text, kind)
+        if value <= 0:
+            raise argparse.ArgumentTypeError(f'{text} must be > 0')
+        return value
+    parse.__name__ = f'positive {kind.__name__}'
+    return parse
 
 
 def _surface(text: str) -> str | float:
@@ -80,10 +76,15 @@ def add_compare(sub: Any) -> None:
     p = sub.add_parser('compare', help='compare joint states, displacement and tracking')
     p.add_argument('bag', help='bag directory')
     p.add_argument('bag2', nargs='?', help='second run: compare the same topic in both')
-    p.add_argument('--a', dest='topic_a', help='joint states a (default /worm/joint_states)')
-    p.add_argument('--b', dest='topic_b',
-                   help='joint states b (default /worm/twin/joint_states, or --a with BAG2)')
-    p.add_argument('--odom', default='/worm/odom')
+    p.add_argument('--a', dest='topic_a', metavar='TOPIC',
+                   help='the reference joint states (default /worm/joint_states, the hardware)')
+    p.add_argument('--b', dest='topic_b', metavar='TOPIC',
+                   help='the joint states compared with it (default /worm/twin/joint_states, '
+                        'the twin, or --a with BAG2)')
+    p.add_argument('--odom', default='/worm/odom', metavar='TOPIC',
+                   help="the robot's own odometry: the hardware's displacement")
+    p.add_argument('--odom-twin', default='/worm/twin/odom', metavar='TOPIC',
+                   help="the twin's odometry: the twin's displacement")
     p.add_argument('--gait-status', default='/worm/gait/status')
     p.add_argument('--controller-state', default='/worm/controller/state')
     p.add_argument('--max-lag', type=_positive(float), default=1.0,
@@ -98,8 +99,9 @@ def _compare(args: argparse.Namespace) -> int:
         print(f'worm bag compare: --plots: {problem}', file=sys.stderr)
         return 2
     try:
-        options = CompareOptions(args.topic_a, args.topic_b, args.odom, args.gait_status,
-                                 args.controller_state, args.max_lag)
+        options = CompareOptions(topic_a=args.topic_a, topic_b=args.topic_b, odom=args.odom,
+                                 odom_twin=args.odom_twin, gait_status=args.gait_status,
+                                 controller_state=args.controller_state, max_lag=args.max_lag)
     except CompareOptionError as err:
         print(f'worm bag compare: {err}', file=sys.stderr)
         return 2
@@ -131,7 +133,7 @@ def add_calibrate(sub: Any) -> None:
     p.add_argument('--states', default='/worm/joint_states')
     p.add_argument('--odom', default='/worm/odom',
                    help="the robot's own odometry (fits friction when present); '' for none")
-    p.add_argument('--start', type=_finite,
+    p.add_argument('--start', type=_number,
                    help='window start [s after the first command] (default: 0.2 s before the '
                         'commands first move)')
     p.add_argument('--duration', type=_positive(float), default=4.0, help='window length [s]')

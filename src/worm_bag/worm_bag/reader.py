@@ -13,7 +13,9 @@ finite) is skipped and counted by reason in the series' ``skipped``: it never be
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -181,6 +183,31 @@ def _row(names: tuple[str, ...], msg_names: list[str], values: Any) -> tuple[np.
     return row, ''
 
 
+Rows = Callable[[Any], list[tuple[np.ndarray | None, str]]]
+
+
+def _usable(msgs: list[tuple[int, Any]], rows_of: Rows
+            ) -> tuple[list[tuple[int, Any]], list[list[np.ndarray]], dict[str, int]]:
+    """The samples whose every row is usable, their rows, and the others counted by reason."""
+    skipped: Counter[str] = Counter()
+    kept: list[tuple[int, Any]] = []
+    rows: list[list[np.ndarray]] = []
+    for stamp, m in msgs:
+        fields = rows_of(m)
+        values = [r for r, _ in fields if r is not None]
+        if len(values) < len(fields):
+            skipped[next(w for r, w in fields if r is None)] += 1
+            continue
+        kept.append((stamp, m))
+        rows.append(values)
+    return kept, rows, dict(skipped)
+
+
+def _controller_rows(names: tuple[str, ...], m: Any) -> list[tuple[np.ndarray | None, str]]:
+    return [_row(names, list(m.name), list(getattr(m, f)))
+            for f in ('desired', 'measured', 'error')]
+
+
 def skipped_text(skipped: dict[str, int], total: int) -> str:
     """``3 of 120 samples skipped (2 names and values differ in length, 1 a value not finite)``."""
     n = sum(skipped.values())
@@ -194,22 +221,14 @@ def joint_series(bag: BagData, topic: str) -> JointSeries:
     names = tuple(msgs[0][1].name)
     if not names:
         raise MessageTypeError(f'topic {topic} in bag {bag.path}: first message names no joint')
-    skipped: Counter[str] = Counter()
-    kept, rows = [], []
-    for stamp, m in msgs:
-        row, why = _row(names, list(m.name), list(m.position))
-        if row is None:
-            skipped[why] += 1
-            continue
-        kept.append((stamp, m))
-        rows.append(row)
+    kept, rows, skipped = _usable(msgs, lambda m: [_row(names, list(m.name), list(m.position))])
     if not kept:
         raise MessageTypeError(f'topic {topic} in bag {bag.path} has no usable sample: '
-                               f'{skipped_text(dict(skipped), len(msgs))}')
+                               f'{skipped_text(skipped, len(msgs))}')
     t, source = _times(kept)
-    pos = np.vstack(rows)
+    pos = np.vstack([r[0] for r in rows])
     order = np.argsort(t, kind='stable')
-    return JointSeries(topic, t[order], names, pos[order], source, dict(skipped), len(msgs))
+    return JointSeries(topic, t[order], names, pos[order], source, skipped, len(msgs))
 
 
 def odom_series(bag: BagData, topic: str) -> OdomSeries:
@@ -244,23 +263,12 @@ def controller_series(bag: BagData, topic: str) -> list[ControllerSeries]:
     for law in laws:
         of_law = [(stamp, m) for stamp, m in msgs if m.law == law]
         names = tuple(of_law[0][1].name)
-        skipped: Counter[str] = Counter()
-        kept: list[tuple[int, Any]] = []
-        rows: list[list[np.ndarray]] = []
-        for stamp, m in of_law:
-            fields = [_row(names, list(m.name), list(getattr(m, f)))
-                      for f in ('desired', 'measured', 'error')]
-            values = [r for r, _ in fields if r is not None]
-            if len(values) < len(fields):
-                skipped[next(w for r, w in fields if r is None)] += 1
-                continue
-            kept.append((stamp, m))
-            rows.append(values)
+        kept, rows, skipped = _usable(of_law, partial(_controller_rows, names))
         if not kept:
             raise MessageTypeError(f'topic {topic} in bag {bag.path}, law {law}: no usable '
-                                   f'sample: {skipped_text(dict(skipped), len(of_law))}')
+                                   f'sample: {skipped_text(skipped, len(of_law))}')
         t, _ = _times(kept)
         desired, measured, error = (np.vstack([r[k] for r in rows]) for k in range(3))
         out.append(ControllerSeries(topic, law, t, names, desired, measured, error,
-                                    dict(skipped), len(of_law)))
+                                    skipped, len(of_law)))
     return out

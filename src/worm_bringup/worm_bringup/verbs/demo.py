@@ -110,9 +110,8 @@ def _report(out: Path, runtime: dict[str, str]) -> dict[str, Any]:
     from worm_analysis.analysis import build_report, CompareOptions
     from worm_analysis.plots import write_plots
     from worm_analysis.report import to_dict, to_markdown
-    # In the emulated scenario the twin estimates the odometry the robot cannot measure.
-    options = CompareOptions(odom='/worm/twin/odom')
-    report = build_report(str(out / 'bag'), None, options)
+    # The robot cannot measure its odometry: the displacement is the twin's (/worm/twin/odom).
+    report = build_report(str(out / 'bag'), None, CompareOptions())
     print(f'Runtime: {runtime["runtime"]} {runtime["version"]} ({runtime["rmw"]})\n')
     print(to_markdown(report), end='')
     record = {'runtime': runtime, **to_dict(report)}

@@ -141,7 +141,7 @@ def test_a_dead_bus_node_ends_the_hardware_launch(procs: ProcessGroup, tmp_path:
                r'\[bus-\d+\].*connected to'):
         launch.wait_for(up, timeout=30)
     os.kill(pid, signal.SIGKILL)
-    assert launch.wait(timeout=20) == 0, launch.output
+    assert launch.wait(timeout=20) == 1, launch.output   # the bus failed: the launch did
     assert re.search(r'\[ERROR\] \[bus-\d+\]: process has died', launch.output)
     for label in ('planner', 'controller'):
         assert re.search(rf'\[{label}-\d+\]: process has finished cleanly', launch.output), label

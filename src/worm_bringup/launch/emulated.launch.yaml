@@ -24,12 +24,14 @@ launch:
     pkg: worm_driver
     exec: virtual_bus
     name: virtual_bus
+    on_exit: shutdown         # it stands in for the hardware: no bus, no robot
     args: --link $(var port) --wire-timing
 - node:
     unless: $(var wire_timing)
     pkg: worm_driver
     exec: virtual_bus
     name: virtual_bus
+    on_exit: shutdown         # it stands in for the hardware: no bus, no robot
     args: --link $(var port)
 - include:
     file: $(find-pkg-share worm_bringup)/launch/twin.launch.yaml

@@ -24,6 +24,7 @@ launch:
         pkg: worm_sim
         exec: twin
         name: twin
+        on_exit: shutdown     # the twin is the robot here: without it the launch ends
         param:
         - {from: $(find-pkg-share worm_sim)/config/twin.yaml}
         - {name: mode, value: sim}

@@ -7,6 +7,7 @@ import pytest
 
 from worm_cli.errors import LaunchError
 from worm_cli.launch.description import (
+    ExecuteAction,
     NodeAction,
     ParamFileArg,
     ParamValueArg,
@@ -241,3 +242,60 @@ def test_node_env_entry_without_a_value_is_refused_by_name() -> None:
     text = 'launch:\n- node: {pkg: worm_gait, exec: planner, env: [{name: X}]}\n'
     with pytest.raises(LaunchError, match="Can not find attribute 'value' in Entity 'env'"):
         parse_launch(text, {})
+
+
+def test_executable_entries_are_processes_in_file_order() -> None:
+    text = textwrap.dedent('''
+        launch:
+        - arg: {name: greeting, default: 'hello world'}
+        - node: {pkg: worm_gait, exec: planner}
+        - executable:
+            cmd: echo -n $(var greeting)
+            name: say
+            cwd: /tmp
+            on_exit: shutdown
+            env: [{name: A, value: '1'}]
+        - executable: {cmd: sleep 5, respawn: 'true', respawn_delay: '0.5'}
+        ''')
+    plan = parse_launch(text, {})
+    assert [n.executable for n in plan.nodes] == ['planner']
+    first, say, sleep = plan.ordered()
+    assert isinstance(first, NodeAction)
+    assert say == ExecuteAction(('echo', '-n', 'hello world'), 'say', '/tmp',
+                                shutdown_on_exit=True, env=(('A', '1'),))
+    assert sleep == ExecuteAction(('sleep', '5'), respawn=True, respawn_delay=0.5)
+
+
+@pytest.mark.parametrize('body, message', [
+    ('{name: x}', "Can not find attribute 'cmd' in Entity 'executable'"),
+    ("{cmd: ''}", "'cmd' is empty"),
+    ('{cmd: ls, on_exit: restart}', 'on_exit of Entity executable expected to be shutdown'),
+    ('{cmd: ls, shell: "true"}', r"Unexpected key\(s\) found in `executable`: \['shell'\]"),
+])
+def test_malformed_executables_are_refused(body: str, message: str) -> None:
+    with pytest.raises(LaunchError, match=message):
+        parse_launch(f'launch:\n- executable: {body}\n', {})
+
+
+def test_shown_defaults_are_the_including_files(tmp_path: Path) -> None:
+    # As ros2 launch -s: an argument is shown as first declared (the including file's); one
+    # declared only in the included file shows the value the include passes, if it passes one.
+    inner = tmp_path / 'inner.launch.yaml'
+    inner.write_text(textwrap.dedent('''
+        launch:
+        - arg: {name: port, default: /dev/ttyUSB0, description: inner port}
+        - arg: {name: mode, default: torque, description: inner mode}
+        - arg: {name: rate, default: '5', description: inner rate}
+        '''))
+    outer = textwrap.dedent(f'''
+        launch:
+        - arg: {{name: port, default: /tmp/virtual, description: outer port}}
+        - include:
+            file: {inner}
+            arg:
+            - {{name: port, value: $(var port)}}
+            - {{name: mode, value: servo}}
+        ''')
+    shown = {a.name: (a.default, a.description) for a in parse_launch(outer, {}).arguments}
+    assert shown == {'port': ('/tmp/virtual', 'outer port'), 'mode': ('servo', 'inner mode'),
+                     'rate': ('5', 'inner rate')}

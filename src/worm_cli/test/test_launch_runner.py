@@ -90,6 +90,7 @@ def test_output_lines_are_prefixed_with_the_process_label() -> None:
 
 def test_a_failing_process_is_reported_and_the_others_keep_running(tmp_path: Path) -> None:
     # As ros2 launch: a death is reported, the rest go on; on_exit: shutdown is what stops all.
+    # Unlike ros2 launch, the launch then exits 1: a process failed.
     out, err = LineStream(), LineStream()
     flag = tmp_path / 'ready'
     specs = [ProcessSpec('spin-1', python(SPIN, str(flag))),
@@ -103,7 +104,8 @@ def test_a_failing_process_is_reported_and_the_others_keep_running(tmp_path: Pat
     runner._on_signal(signal.SIGINT, None)
     out.wait_for('[spin-1] bye')
     thread.join(timeout=20)
-    assert result == [0]
+    assert result == [1]
+    assert runner.failed == ['crash-2']
 
 
 def test_on_exit_shutdown_stops_the_rest_with_success(tmp_path: Path) -> None:
@@ -206,7 +208,82 @@ def test_plan_processes_accepts_a_command_hook() -> None:
     assert specs[0].argv == ('echo', '--ros-args', '-r', '__node:=n')
 
 
-@pytest.mark.parametrize('code', [0, 4])
-def test_the_launch_exits_zero_whatever_its_processes_returned(code: int) -> None:
+@pytest.mark.parametrize('code, status', [(0, 0), (4, 1)])
+def test_the_launch_exits_one_when_a_process_failed(code: int, status: int) -> None:
+    # ros2 launch returns 0 either way (docs/launch.md).
     specs = [ProcessSpec('one-1', python(f'raise SystemExit({code})'))]
-    assert LaunchRunner(specs, LineStream(), LineStream()).run() == 0  # as ros2 launch
+    assert LaunchRunner(specs, LineStream(), LineStream()).run() == status
+
+
+def test_processes_ended_by_the_runners_own_signal_are_stopped_not_dead() -> None:
+    # sleep dies by SIGINT (no handler), as a node does that is still importing its modules.
+    out, err = LineStream(), LineStream()
+    specs = [ProcessSpec('sleep-1', ('sleep', '30')), ProcessSpec('spin-2', python(SPIN))]
+    runner = LaunchRunner(specs, out, err)
+    thread, result = run_in_thread(runner)
+    out.wait_for('[spin-2] ready')
+    runner._on_signal(signal.SIGINT, None)
+    thread.join(timeout=20)
+    assert result == [0]
+    assert out.wait_for('[INFO] [sleep-1]: process has been stopped').endswith(', by SIGINT]')
+    out.wait_for('[INFO] [spin-2]: process has finished cleanly')
+    assert not [line for line in err.seen + list(err.lines.queue) if 'died' in line]
+
+
+def test_a_process_ending_otherwise_while_the_runner_stops_it_is_a_failure() -> None:
+    # SIGINT answered with exit 3: a failure, even while stopping; named with its exit code.
+    exits_3 = ('import os, signal, threading; done = threading.Event()\n'
+               'signal.signal(signal.SIGINT, lambda *a: os._exit(3))\n'
+               'print("ready", flush=True); done.wait(60)')
+    out, err = LineStream(), LineStream()
+    runner = LaunchRunner([ProcessSpec('bad-1', python(exits_3))], out, err)
+    thread, result = run_in_thread(runner)
+    out.wait_for('[bad-1] ready')
+    runner._on_signal(signal.SIGINT, None)
+    thread.join(timeout=20)
+    assert result == [1]
+    assert 'exit code 3,' in err.wait_for('[ERROR] [bad-1]: process has died')
+
+
+def test_a_process_killed_by_a_signal_on_its_own_is_a_failure_naming_the_signal() -> None:
+    specs = [ProcessSpec('kill-1', python('import os; os.kill(os.getpid(), 9)'))]
+    err = LineStream()
+    assert LaunchRunner(specs, LineStream(), err).run() == 1
+    assert 'exit code -9, killed by SIGKILL' in err.wait_for('[ERROR] [kill-1]: process has died')
+
+
+def test_on_exit_shutdown_after_a_failure_ends_the_launch_with_one(tmp_path: Path) -> None:
+    out, err = LineStream(), LineStream()
+    flag = tmp_path / 'ready'
+    specs = [ProcessSpec('spin-1', python(SPIN, str(flag))),
+             ProcessSpec('needed-2', python(after(flag, 'raise SystemExit(1)')),
+                         shutdown_on_exit=True)]
+    thread, result = run_in_thread(LaunchRunner(specs, out, err))
+    out.wait_for('[spin-1] bye')
+    thread.join(timeout=20)
+    assert result == [1]
+    out.wait_for('[INFO] [launch]: needed-2 has on_exit: shutdown; stopping the others')
+
+
+def test_executables_run_in_their_cwd_and_are_labelled_by_name(tmp_path: Path) -> None:
+    text = (f'launch:\n- executable: {{cmd: pwd, cwd: {tmp_path}, name: where}}\n'
+            '- executable: {cmd: /bin/true}\n')
+    specs = plan_processes(parse_launch(text, {}))
+    assert [(s.label, s.argv) for s in specs] == [('where-1', ('pwd',)),
+                                                  ('true-2', ('/bin/true',))]
+    out = LineStream()
+    assert LaunchRunner(specs, out, LineStream()).run() == 0
+    out.wait_for(f'[where-1] {tmp_path}')
+
+
+def test_relative_parameter_files_are_the_current_directorys(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / 'cfg').mkdir()
+    (tmp_path / 'cfg' / 'p.yaml').write_text('/**:\n  ros__parameters: {a: 1}\n')
+    monkeypatch.chdir(tmp_path)
+    text = 'launch:\n- node: {pkg: p, exec: x, param: [{from: cfg/p.yaml}, {from: cfg/no.yaml}]}\n'
+    warnings: list[str] = []
+    spec, = plan_processes(parse_launch(text, {}), warn=warnings.append)
+    assert '--params-file' in spec.argv and str(tmp_path / 'cfg' / 'p.yaml') in spec.argv
+    assert warnings == [f'[WARNING] [x-1]: Parameter file path is not a file: cfg/no.yaml '
+                        f'({tmp_path / "cfg" / "no.yaml"})']

@@ -147,7 +147,38 @@ def test_worm_launch_print_and_show_args(prefix: Path, tmp_path: Path) -> None:
     printed = run_module('worm_cli.cli', 'launch', '--print', str(launch_file), 'greeting:=x')
     assert printed.returncode == 0, printed.stderr
     assert '-m worm_cli run fake_pkg echo_args x --ros-args' in printed.stdout
-    extra = run_module('worm_cli.cli', 'launch', '--print', str(launch_file), 'nope:=1')
-    assert extra.returncode == 0, extra.stderr
-    assert "argument(s) ['nope'] are not declared (declared: ['greeting']); set anyway" \
-        in extra.stderr
+
+
+def test_unknown_launch_arguments_are_refused_with_the_closest_name(tmp_path: Path) -> None:
+    launch_file = tmp_path / 'demo.launch.yaml'
+    launch_file.write_text(LAUNCH)
+    done = run_module('worm_cli.cli', 'launch', '--print', str(launch_file), 'greting:=x',
+                      'zzz:=1')
+    assert done.returncode == 2, done.stderr
+    assert done.stdout == ''
+    assert ("unknown launch argument(s) 'greting' (did you mean 'greeting'?), 'zzz'; the file "
+            'declares: greeting') in done.stderr
+
+
+@pytest.mark.parametrize('flag', ['--show-args', '--print'])
+def test_output_into_a_closed_pipe_ends_quietly(tmp_path: Path, flag: str) -> None:
+    launch_file = tmp_path / 'demo.launch.yaml'
+    launch_file.write_text(LAUNCH)
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # `| head` that has already exited: every write fails with EPIPE
+    try:
+        done = subprocess.run([sys.executable, '-m', 'worm_cli.cli', 'launch', str(launch_file),
+                               flag], stdout=write_end, stderr=subprocess.PIPE, text=True,
+                              timeout=30)
+    finally:
+        os.close(write_end)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ''
+
+
+def test_run_without_an_executable_lists_the_packages_executables() -> None:
+    for module in ('worm_cli.cli', 'worm_cli'):
+        done = run_module(module, 'run', 'worm_cli')
+        assert done.returncode == 2, done.stderr
+        assert done.stderr == "worm run: error: no executable given; package 'worm_cli' has: " \
+                              'worm\n'

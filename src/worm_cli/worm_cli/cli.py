@@ -116,7 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if stopped_by_signal(err):
             return 0
         print(f'worm {args.verb}: error: {err}', file=sys.stderr)
-        return 1
+        return int(getattr(err, 'exit_code', 1))
     except Exception as err:
         if stopped_by_signal(err):
             return 0

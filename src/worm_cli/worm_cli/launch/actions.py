@@ -10,7 +10,8 @@ from worm_dds.names import validate_namespace
 
 
 __all__ = ['combine_namespace', 'ScalarValue', 'DeclaredArgument', 'ParamValueArg',
-           'ParamFileArg', 'NodeAction', 'LaunchPlan', 'render_parameter_value']
+           'ParamFileArg', 'NodeAction', 'ExecuteAction', 'ProcessAction', 'LaunchPlan',
+           'render_parameter_value']
 
 ScalarValue = Union[bool, int, float, str]
 
@@ -81,14 +82,37 @@ class NodeAction:
 
 
 @dataclass(frozen=True)
+class ExecuteAction:
+    """An ``executable``: a plain command (launch's ExecuteProcess), substitutions done."""
+
+    cmd: tuple[str, ...]
+    name: str | None = None
+    cwd: str | None = None
+    output: str = 'screen'
+    respawn: bool = False
+    respawn_delay: float = 0.0
+    shutdown_on_exit: bool = False
+    env: tuple[tuple[str, str], ...] = ()
+
+
+ProcessAction = Union[NodeAction, ExecuteAction]
+
+
+@dataclass(frozen=True)
 class LaunchPlan:
-    """Result of reading a launch file: its nodes and the arguments it declares."""
+    """Result of reading a launch file: its processes and the arguments it declares."""
 
     nodes: tuple[NodeAction, ...]
     arguments: tuple[DeclaredArgument, ...]
     configurations: Mapping[str, str] = field(default_factory=dict)
-    #: Command-line arguments no ``arg`` declares (set anyway, as ros2 launch does).
+    #: Command-line arguments no ``arg`` declares (``worm launch`` refuses them).
     undeclared: tuple[str, ...] = ()
+    #: Nodes and executables in the order the file starts them (``nodes`` when not given).
+    processes: tuple[ProcessAction, ...] = ()
+
+    def ordered(self) -> tuple[ProcessAction, ...]:
+        """What to start, in order."""
+        return self.processes or self.nodes
 
 
 def render_parameter_value(value: ScalarValue | Sequence[ScalarValue]) -> str:

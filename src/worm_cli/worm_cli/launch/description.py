@@ -3,7 +3,8 @@ ROS 2 YAML launch files read into a plan of nodes, without starting anything.
 
 The subset of ``launch_yaml``/``launch_ros`` understood: a top-level ``launch:`` list of
 ``arg`` (name, default, description, choice), ``let`` (name, value), ``node`` (pkg, exec, name,
-namespace, param, remap, args, ros_args, exec_name, output, respawn, respawn_delay,
+namespace, param, remap, args, ros_args, exec_name, output, respawn, respawn_delay, env,
+``on_exit: shutdown``), ``executable`` (cmd, name, cwd, output, respawn, respawn_delay, env,
 ``on_exit: shutdown``), ``group`` (scoped children, with ``push-ros-namespace``) and
 ``include`` (file, arg; not scoped, as launch's); every action takes ``if``/``unless``. Node
 parameters given by value are typed as launch_ros does (substitute, then read as YAML) and
@@ -23,10 +24,12 @@ from worm_cli.errors import LaunchError
 from worm_cli.launch.actions import (
     combine_namespace,
     DeclaredArgument,
+    ExecuteAction,
     LaunchPlan,
     NodeAction,
     ParamFileArg,
     ParamValueArg,
+    ProcessAction,
     render_parameter_value,
     ScalarValue,
 )
@@ -35,18 +38,22 @@ from worm_dds.errors import NameValidationError
 from worm_dds.names import validate_node_name
 
 
-__all__ = ['DeclaredArgument', 'NodeAction', 'LaunchPlan', 'ParamValueArg', 'ParamFileArg',
-           'parse_launch', 'load_launch_file', 'render_parameter_value']
+__all__ = ['DeclaredArgument', 'NodeAction', 'ExecuteAction', 'LaunchPlan', 'ParamValueArg',
+           'ParamFileArg', 'parse_launch', 'load_launch_file', 'render_parameter_value']
+
 
 @dataclass
 class _Scope:
     ctx: SubstitutionContext
     namespace: str | None = None
+    #: The arguments the nearest ``include`` passes (their values): the defaults shown.
+    passed: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass
 class _State:
     nodes: list[NodeAction] = field(default_factory=list)
+    processes: list[ProcessAction] = field(default_factory=list)
     declared: list[DeclaredArgument] = field(default_factory=list)
     read_file: Callable[[Path], str] = Path.read_text
 
@@ -99,8 +106,9 @@ def _arg(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
     name = str(_require(body, 'name', 'arg'))
     choices = tuple(str(c['value']) for c in body.get('choice') or ())
     default = _opt(scope, body, 'default', 'arg')
-    state.declared.append(DeclaredArgument(name, None if 'default' not in body else str(
-        body['default']), str(body.get('description', '')), choices))
+    shown = scope.passed.get(name, None if 'default' not in body else str(body['default']))
+    state.declared.append(DeclaredArgument(name, shown, str(body.get('description', '')),
+                                           choices))
     configs = scope.ctx.configurations
     if name not in configs:
         if default is None:
@@ -178,30 +186,59 @@ def _node(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
     remaps = tuple((_text(scope, _require(r, 'from', 'remap'), 'remap from'),
                     _text(scope, _require(r, 'to', 'remap'), 'remap to'))
                    for r in body.get('remap') or ())
-    on_exit = _opt(scope, body, 'on_exit', 'node')
+    output, respawn, delay, on_exit, env = _process_attributes(scope, body, 'node')
+    node = NodeAction(
+        pkg, executable, name, namespace, tuple(params), remaps,
+        _command_line(scope, body, 'args'), _command_line(scope, body, 'ros_args'),
+        _opt(scope, body, 'exec_name', 'node'), output, respawn, delay, on_exit, env)
+    state.nodes.append(node)
+    state.processes.append(node)
+
+
+def _process_attributes(scope: _Scope, body: Mapping[str, Any], kind: str
+                        ) -> tuple[str, bool, float, bool, tuple[tuple[str, str], ...]]:
+    """output, respawn, respawn_delay, on_exit (shutdown or not) and env of a process."""
+    on_exit = _opt(scope, body, 'on_exit', kind)
     if on_exit not in (None, 'shutdown'):
-        raise LaunchError(f"Attribute on_exit of Entity node expected to be shutdown but got "
+        raise LaunchError(f"Attribute on_exit of Entity {kind} expected to be shutdown but got "
                           f"'{on_exit}'")
-    respawn = _opt(scope, body, 'respawn', 'node')
+    respawn = _opt(scope, body, 'respawn', kind)
+    delay = _opt(scope, body, 'respawn_delay', kind) or '0.0'
+    try:
+        respawn_delay = float(delay)
+    except ValueError:
+        raise LaunchError(f"{kind} 'respawn_delay': expected a number, got '{delay}'") from None
     env = tuple((_text(scope, _require(e, 'name', 'env'), 'env name'),
                  _text(scope, _require(e, 'value', 'env'), 'env value'))
                 for e in body.get('env') or ())
-    state.nodes.append(NodeAction(
-        pkg, executable, name, namespace, tuple(params), remaps,
-        _command_line(scope, body, 'args'), _command_line(scope, body, 'ros_args'),
-        _opt(scope, body, 'exec_name', 'node'), _opt(scope, body, 'output', 'node') or 'screen',
-        respawn is not None and _truth(respawn, 'node respawn'),
-        float(_opt(scope, body, 'respawn_delay', 'node') or 0.0), on_exit == 'shutdown', env))
+    return (_opt(scope, body, 'output', kind) or 'screen',
+            respawn is not None and _truth(respawn, f'{kind} respawn'), respawn_delay,
+            on_exit == 'shutdown', env)
 
 
-def _command_line(scope: _Scope, body: Mapping[str, Any], key: str) -> tuple[str, ...]:
+def _executable(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
+    """An ``executable`` (ExecuteProcess): ``cmd`` split as ``args`` is, values kept whole."""
+    _check_keys(body, 'executable', {'cmd', 'name', 'cwd', 'output', 'respawn',
+                                     'respawn_delay', 'on_exit', 'env'})
+    _require(body, 'cmd', 'executable')
+    cmd = _command_line(scope, body, 'cmd', 'executable')
+    if not cmd:
+        raise LaunchError("executable: 'cmd' is empty")
+    output, respawn, delay, on_exit, env = _process_attributes(scope, body, 'executable')
+    state.processes.append(ExecuteAction(
+        cmd, _opt(scope, body, 'name', 'executable'), _opt(scope, body, 'cwd', 'executable'),
+        output, respawn, delay, on_exit, env))
+
+
+def _command_line(scope: _Scope, body: Mapping[str, Any], key: str,
+                  kind: str = 'node') -> tuple[str, ...]:
     raw = body.get(key)
     if raw is not None and not isinstance(raw, (str, int, float)):
-        raise LaunchError(f'node {key!r} must be a string, got {raw!r}')
+        raise LaunchError(f'{kind} {key!r} must be a string, got {raw!r}')
     try:
         return () if raw is None else tuple(split_command_line(str(raw), scope.ctx))
     except ValueError as err:  # shlex: an unclosed quote
-        raise LaunchError(f'node {key!r} {raw!r}: {err}') from err
+        raise LaunchError(f'{kind} {key!r} {raw!r}: {err}') from err
 
 
 def _push_namespace(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
@@ -219,7 +256,7 @@ def _group(scope: _Scope, body: Any, state: _State) -> None:
         _check_keys(body, 'group', {'children', 'scoped', 'forwarding'})
     scoped = not isinstance(body, Mapping) or str(body.get('scoped', True)).lower() != 'false'
     inner = _Scope(replace(scope.ctx, configurations=dict(scope.ctx.configurations)),
-                   scope.namespace) if scoped else scope
+                   scope.namespace, scope.passed) if scoped else scope
     _actions(inner, children, state)
 
 
@@ -227,20 +264,24 @@ def _include(scope: _Scope, body: Mapping[str, Any], state: _State) -> None:
     """Not scoped, as launch's IncludeLaunchDescription: what it sets stays set after it."""
     _check_keys(body, 'include', {'file', 'arg'})
     path = Path(_text(scope, _require(body, 'file', 'include'), 'include file'))
+    passed = {}
     for entry in body.get('arg') or ():
-        scope.ctx.configurations[_text(scope, _require(entry, 'name', 'arg'), 'arg name')] = \
-            _text(scope, _require(entry, 'value', 'arg'), 'arg value')
+        name = _text(scope, _require(entry, 'name', 'arg'), 'arg name')
+        passed[name] = _text(scope, _require(entry, 'value', 'arg'), 'arg value')
+    scope.ctx.configurations.update(passed)
     try:
         text = state.read_file(path)
     except OSError as err:
         raise LaunchError(f'cannot read included launch file {str(path)!r}: {err}') from err
-    inner = _Scope(replace(scope.ctx, current_file=path), scope.namespace)  # same configurations
+    inner = _Scope(replace(scope.ctx, current_file=path), scope.namespace,  # same configurations
+                   passed)
     _actions(inner, _root_list(text, str(path)), state)
     scope.namespace = inner.namespace
 
 
 _ACTIONS: dict[str, Callable[[_Scope, Any, _State], None]] = {
-    'arg': _arg, 'let': _let, 'node': _node, 'group': _group, 'include': _include,
+    'arg': _arg, 'let': _let, 'node': _node, 'executable': _executable, 'group': _group,
+    'include': _include,
     'push-ros-namespace': _push_namespace, 'push_ros_namespace': _push_namespace,
 }
 
@@ -279,7 +320,9 @@ def parse_launch(text: str, arguments: Mapping[str, str], *,
 
     Raises LaunchError for malformed files, failed substitutions and missing required
     arguments. Arguments that no ``arg`` declares are set anyway, as ros2 launch sets them;
-    the plan names them in ``undeclared`` (``worm launch`` warns about them).
+    the plan names them in ``undeclared`` (``worm launch`` refuses them). An argument declared
+    twice (a file and the file it includes) is shown as first declared; one declared only in
+    an included file shows, as its default, the value the ``include`` passes, if any.
     """
     ctx = replace(context or SubstitutionContext(), configurations=dict(arguments),
                   current_file=source)
@@ -290,9 +333,13 @@ def parse_launch(text: str, arguments: Mapping[str, str], *,
     except LaunchError as err:
         raise LaunchError(f'{where}: {err}' if not str(err).startswith(where) else str(err)
                           ) from err
-    declared = tuple({a.name: a for a in state.declared}.values())
-    undeclared = tuple(sorted(set(arguments) - {a.name for a in declared}))
-    return LaunchPlan(tuple(state.nodes), declared, ctx.configurations, undeclared)
+    first: dict[str, DeclaredArgument] = {}
+    for argument in state.declared:
+        first.setdefault(argument.name, argument)
+    declared = tuple(first.values())
+    undeclared = tuple(sorted(set(arguments) - set(first)))
+    return LaunchPlan(tuple(state.nodes), declared, ctx.configurations, undeclared,
+                      tuple(state.processes))
 
 
 def load_launch_file(path: Path, arguments: Mapping[str, str], *,

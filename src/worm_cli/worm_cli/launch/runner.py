@@ -5,10 +5,14 @@ Each process gets a label ``<exec_name or executable>-<n>`` as ros2 launch gives
 line it prints is shown as ``[label] line``. SIGINT or SIGTERM to the runner sends SIGINT to
 every process, then SIGTERM after ``sigint_timeout`` and SIGKILL after ``sigterm_timeout``
 more, as launch escalates. As in ros2 launch, a process that exits (even non-zero) leaves the
-others running, and the runner exits 0 once all have ended; a node with ``on_exit: shutdown``
-stops the others whenever it exits (the shipped launch files put it where safety needs it).
-``respawn`` restarts a node after ``respawn_delay``. A process that cannot be started at all
-stops the launch with exit 1, as an error in ros2 launch's event loop does.
+others running; a process with ``on_exit: shutdown`` stops the others whenever it exits (the
+shipped launch files put it on the nodes the graph cannot run without). ``respawn`` restarts a
+process after ``respawn_delay``.
+
+While the runner stops the launch, a process that ends by a signal the runner sent it (or
+with 0) is *stopped* (INFO); any other non-zero end is a *failure* (ERROR, naming the exit
+code and the signal). The runner returns 1 if any process failed or could not be started,
+else 0 (where ros2 launch returns 0 either way).
 """
 
 from __future__ import annotations
@@ -25,7 +29,13 @@ import threading
 import time
 from typing import IO, TextIO
 
-from worm_cli.launch.actions import LaunchPlan, NodeAction, ParamFileArg
+from worm_cli.launch.actions import (
+    ExecuteAction,
+    LaunchPlan,
+    NodeAction,
+    ParamFileArg,
+    ParamValueArg,
+)
 
 
 __all__ = ['ProcessSpec', 'worm_run_command', 'plan_processes', 'LaunchRunner']
@@ -42,6 +52,8 @@ class ProcessSpec:
     shutdown_on_exit: bool = False
     #: Extra environment, over the launcher's.
     env: tuple[tuple[str, str], ...] = ()
+    #: Working directory (the launcher's when None).
+    cwd: str | None = None
 
 
 def worm_run_command(node: NodeAction) -> list[str]:
@@ -54,20 +66,33 @@ def plan_processes(plan: LaunchPlan,
                    command: Callable[[NodeAction], list[str]] = worm_run_command,
                    warn: Callable[[str], None] | None = None) -> list[ProcessSpec]:
     """
-    Processes for the nodes of ``plan``, built by ``command``.
+    Processes for the nodes and executables of ``plan``; nodes' commands built by ``command``.
 
-    Parameter files that are not files are dropped with a warning, as launch_ros does.
+    A relative parameter file is the one below the current directory, as for ros2 launch (whose
+    nodes run there): it is passed as that absolute path. One that is not a file is dropped
+    with a warning naming both paths, as launch_ros drops it.
     """
     specs = []
-    for number, node in enumerate(plan.nodes, start=1):
+    for number, action in enumerate(plan.ordered(), start=1):
+        if isinstance(action, ExecuteAction):
+            label = f'{action.name or os.path.basename(action.cmd[0])}-{number}'
+            specs.append(ProcessSpec(label, action.cmd, action.respawn, action.respawn_delay,
+                                     action.shutdown_on_exit, action.env, action.cwd))
+            continue
+        node = action
         label = f'{node.exec_name or os.path.basename(node.executable)}-{number}'
-        missing = [p for p in node.parameters
-                   if isinstance(p, ParamFileArg) and not os.path.isfile(p.path)]
-        for param in missing:
-            if warn is not None:
-                warn(f'[WARNING] [{label}]: Parameter file path is not a file: {param.path}')
-        kept = tuple(p for p in node.parameters if p not in missing)
-        argv = command(replace(node, parameters=kept))
+        kept: list[ParamValueArg | ParamFileArg] = []
+        for param in node.parameters:
+            if isinstance(param, ParamFileArg):
+                path = os.path.abspath(param.path)
+                if not os.path.isfile(path):
+                    if warn is not None:
+                        shown = param.path if path == param.path else f'{param.path} ({path})'
+                        warn(f'[WARNING] [{label}]: Parameter file path is not a file: {shown}')
+                    continue
+                param = ParamFileArg(path)
+            kept.append(param)
+        argv = command(replace(node, parameters=tuple(kept)))
         specs.append(ProcessSpec(label, tuple(argv), node.respawn, node.respawn_delay,
                                  node.shutdown_on_exit, node.env))
     return specs
@@ -82,26 +107,48 @@ class _Child:
         self.done = False
 
 
+def describe_exit(code: int) -> str:
+    """``exit code <n>``, with the signal's name when a signal ended the process."""
+    if code < 0:
+        try:
+            return f'exit code {code}, killed by {signal.Signals(-code).name}'
+        except ValueError:
+            pass
+    return f'exit code {code}'
+
+
 class LaunchRunner:
     """Start ``specs``, relay their output, stop them together; :meth:`run` returns the code."""
 
     def __init__(self, specs: Sequence[ProcessSpec], out: TextIO | None = None,
                  err: TextIO | None = None, *, sigint_timeout: float = 5.0,
                  sigterm_timeout: float = 5.0, env: dict[str, str] | None = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic,
+                 ignore_signals_after: bool = False) -> None:
+        """
+        Runner of ``specs``, printing to ``out`` and ``err`` (stdout and stderr by default).
+
+        ``ignore_signals_after``: once :meth:`run` is over, SIGINT and SIGTERM are ignored
+        instead of getting their previous handlers back (a command that is about to exit with
+        the launch's code: a late Ctrl-C must not change it).
+        """
         self._children = [_Child(s) for s in specs]
         self._out = out or sys.stdout
         self._err = err or sys.stderr
         self._timeouts = (sigint_timeout, sigterm_timeout)
         self._env = {**os.environ, 'PYTHONUNBUFFERED': '1', **(env or {})}
         self._clock = clock
+        self._ignore_after = ignore_signals_after
         self._lock = threading.Lock()
         #: Exits of children, and (None, signal) from the signal handler: a SimpleQueue, whose
         #: put is reentrant (safe in a handler that interrupts a get of the same thread).
         self._exits: queue.SimpleQueue[tuple[_Child | None, int]] = queue.SimpleQueue()
         self._signal: int | None = None
         self._stop = False
-        self._code = 0
+        #: The signals the runner has sent while stopping the launch.
+        self._sent: set[int] = set()
+        #: Labels of the processes that failed (or could not start).
+        self.failed: list[str] = []
 
     def _print(self, stream: TextIO, text: str) -> None:
         with self._lock:
@@ -126,11 +173,12 @@ class LaunchRunner:
             proc = subprocess.Popen(child.spec.argv, stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
                                     env={**self._env, **dict(child.spec.env)},
-                                    start_new_session=True)
+                                    cwd=child.spec.cwd, start_new_session=True)
         except OSError as err:
             self._print(self._err, f'[ERROR] [{child.spec.label}]: cannot start: {err}')
             child.done = True
-            self._code, self._stop = 1, True
+            self.failed.append(child.spec.label)
+            self._stop = True
             return
         child.proc, child.restart_at = proc, None
         assert proc.stdout is not None and proc.stderr is not None
@@ -147,29 +195,41 @@ class LaunchRunner:
         self._signal = signum
         self._exits.put((None, signum))  # wakes the loop's wait at once
 
-    def _report(self, child: _Child, code: int) -> None:
+    def _report(self, child: _Child, code: int, stopping: bool) -> None:
+        """Log an exit: finished, stopped (by the runner's own signal) or died (a failure)."""
         assert child.proc is not None
         label, pid = child.spec.label, child.proc.pid
         if code == 0:
             self._print(self._out, f'[INFO] [{label}]: process has finished cleanly [pid {pid}]')
+        elif stopping and -code in self._sent:
+            name = signal.Signals(-code).name
+            self._print(self._out, f'[INFO] [{label}]: process has been stopped [pid {pid}, '
+                                   f'by {name}]')
         else:
+            self.failed.append(label)
             cmd = shlex.join(child.spec.argv)
-            self._print(self._err, f'[ERROR] [{label}]: process has died [pid {pid}, exit code '
-                                   f"{code}, cmd '{cmd}'].")
+            self._print(self._err, f'[ERROR] [{label}]: process has died [pid {pid}, '
+                                   f"{describe_exit(code)}, cmd '{cmd}'].")
 
     def _handle_exit(self, child: _Child, code: int, stopping: bool) -> bool:
         """Record an exit; return whether the launch must now stop."""
-        self._report(child, code)
+        self._report(child, code, stopping)
         if not stopping and child.spec.respawn and not child.spec.shutdown_on_exit:
             child.restart_at = self._clock() + child.spec.respawn_delay
             return False
         child.done = True
-        return not stopping and child.spec.shutdown_on_exit
+        if stopping or not child.spec.shutdown_on_exit:
+            return False
+        if any(not c.done for c in self._children):
+            self._print(self._out, f'[INFO] [launch]: {child.spec.label} has on_exit: shutdown; '
+                                   'stopping the others')
+        return True
 
     def _running(self) -> list[_Child]:
         return [c for c in self._children if not c.done and c.restart_at is None]
 
     def _send(self, sig: int) -> None:
+        self._sent.add(sig)
         for child in self._running():
             assert child.proc is not None
             try:
@@ -222,18 +282,24 @@ class LaunchRunner:
                 return
 
     def run(self) -> int:
-        """Run until every process has exited, a failure or a signal; return the exit code."""
+        """
+        Run until every process has exited, an ``on_exit: shutdown`` or a signal; stop the rest.
+
+        Returns 1 if a process failed (see the module's docstring), else 0.
+        """
         installed = threading.current_thread() is threading.main_thread()
         previous = {}
-        if installed:
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                previous[sig] = signal.signal(sig, self._on_signal)
         try:
+            if installed:
+                for sig in (signal.SIGINT, signal.SIGTERM):
+                    previous[sig] = signal.signal(sig, self._on_signal)
             for child in self._children:
+                if self._signal is not None or self._stop:
+                    break
                 self._start(child)
             self._loop()
             self._shutdown()
         finally:
             for sig, handler in previous.items():
-                signal.signal(sig, handler)
-        return self._code
+                signal.signal(sig, signal.SIG_IGN if self._ignore_after else handler)
+        return 1 if self.failed else 0

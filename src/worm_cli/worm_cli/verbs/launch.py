@@ -4,24 +4,28 @@
 Reads a ROS 2 YAML launch file, starts each node with ``worm run`` and supervises them (see
 :mod:`worm_cli.launch.runner`). The file is looked up in the package's share directory
 (``launch/<file>`` first, then anywhere below it), found as ``$(find-pkg-share)`` finds it.
+Exit status: 0 when every process finished or was stopped, 1 when one failed, 2 for an
+argument the file does not declare.
 """
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+import difflib
 import os
 from pathlib import Path
 import shlex
 import sys
 
-from worm_cli.errors import LaunchError
+from worm_cli.errors import LaunchError, UsageError
 from worm_cli.launch.description import LaunchPlan, load_launch_file
 from worm_cli.launch.packages import find_package_prefix, find_package_share
 from worm_cli.launch.runner import LaunchRunner, plan_processes
 from worm_cli.launch.substitutions import SubstitutionContext
 
 
-__all__ = ['register', 'resolve_launch_file', 'split_launch_arguments']
+__all__ = ['register', 'resolve_launch_file', 'split_launch_arguments', 'check_arguments']
 
 
 def resolve_launch_file(package: str, file_name: str) -> Path:
@@ -62,6 +66,32 @@ def _target(words: list[str]) -> tuple[Path, list[str]]:
     return resolve_launch_file(words[0], words[1]), words[2:]
 
 
+def check_arguments(path: Path, plan: LaunchPlan) -> None:
+    """Raise UsageError for arguments that no ``arg`` of the file (or its includes) declares."""
+    if not plan.undeclared:
+        return
+    known = [a.name for a in plan.arguments]
+    lines = []
+    for name in plan.undeclared:
+        close = difflib.get_close_matches(name, known, n=1)
+        lines.append(f"'{name}'" + (f" (did you mean '{close[0]}'?)" if close else ''))
+    raise UsageError(f'{path}: unknown launch argument(s) {", ".join(lines)}; the file '
+                     f'declares: {", ".join(known) or "none"}')
+
+
+def _write_out(show: Callable[[], None]) -> int:
+    """Run ``show`` (it prints); a reader that went away (``| head``) ends it quietly."""
+    try:
+        show()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # Python's own flush at exit would fail again: point stdout at /dev/null.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    return 0
+
+
 def _show_arguments(plan: LaunchPlan) -> None:
     print("Arguments (pass arguments as '<name>:=<value>'):")
     for arg in plan.arguments:
@@ -77,22 +107,18 @@ def _run(args: argparse.Namespace) -> int:
     context = SubstitutionContext(environ=dict(os.environ), find_share=find_package_share,
                                   find_prefix=find_package_prefix)
     plan = load_launch_file(path, arguments, context=context)
-    if plan.undeclared:
-        print(f'[WARNING] [launch]: {path}: argument(s) {list(plan.undeclared)} are not '
-              f'declared (declared: {[a.name for a in plan.arguments]}); set anyway, as '
-              'ros2 launch does', file=sys.stderr)
+    check_arguments(path, plan)
     if args.show_args:
-        _show_arguments(plan)
-        return 0
+        return _write_out(lambda: _show_arguments(plan))
     specs = plan_processes(plan, warn=lambda msg: print(msg, file=sys.stderr))
     if args.print:
-        for spec in specs:
-            print(f'{spec.label}: {shlex.join(spec.argv)}')
-        return 0
+        return _write_out(lambda: print(''.join(f'{s.label}: {shlex.join(s.argv)}\n'
+                                                for s in specs), end=''))
     if not specs:
         print(f'{path}: no nodes to launch', file=sys.stderr)
         return 0
-    return LaunchRunner(specs, sigint_timeout=args.sigint_timeout).run()
+    return LaunchRunner(specs, sigint_timeout=args.sigint_timeout,
+                        ignore_signals_after=True).run()
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

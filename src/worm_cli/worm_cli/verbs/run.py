@@ -17,11 +17,12 @@ import os
 from pathlib import Path
 import sys
 
-from worm_cli.errors import LaunchError
+from worm_cli.errors import LaunchError, UsageError
 from worm_cli.launch.packages import ament_prefixes
 
 
-__all__ = ['register', 'main', 'Executable', 'find_executable', 'exec_command']
+__all__ = ['register', 'main', 'Executable', 'find_executable', 'list_executables',
+           'exec_command']
 
 
 @dataclass(frozen=True)
@@ -47,23 +48,34 @@ def _lib_dirs(package: str) -> list[Path]:
     return [p / 'lib' / package for p in prefixes if (p / 'lib' / package).is_dir()]
 
 
-def find_executable(package: str, executable: str) -> Executable:
-    """Find ``executable`` of ``package``; raise LaunchError naming what is available."""
+def _executables(package: str) -> dict[str, Executable]:
+    """Every executable of ``package`` by name (console scripts first); LaunchError if none."""
     dist = _distribution(package)
-    scripts = {ep.name: ep.value for ep in dist.entry_points
-               if ep.group == 'console_scripts'} if dist is not None else {}
-    if executable in scripts:
-        return Executable(executable, entry_point=scripts[executable])
+    found = {ep.name: Executable(ep.name, entry_point=ep.value) for ep in dist.entry_points
+             if ep.group == 'console_scripts'} if dist is not None else {}
     files: dict[str, Path] = {}
     for lib in _lib_dirs(package):
         for path in sorted(lib.iterdir()):
             if path.is_file() and os.access(path, os.X_OK):
                 files.setdefault(path.name, path)
-    if executable in files:
-        return Executable(executable, path=files[executable])
     if dist is None and not files:
         raise LaunchError(f"package '{package}' not found")
-    available = ', '.join(sorted({*scripts, *files})) or 'none'
+    for name, path in files.items():
+        found.setdefault(name, Executable(name, path=path))
+    return found
+
+
+def list_executables(package: str) -> list[str]:
+    """Names of the executables of ``package``, sorted; LaunchError if it is not found."""
+    return sorted(_executables(package))
+
+
+def find_executable(package: str, executable: str) -> Executable:
+    """Find ``executable`` of ``package``; raise LaunchError naming what is available."""
+    found = _executables(package)
+    if executable in found:
+        return found[executable]
+    available = ', '.join(sorted(found)) or 'none'
     raise LaunchError(f"no executable '{executable}' in package '{package}'; "
                       f'available: {available}')
 
@@ -86,6 +98,9 @@ def exec_command(found: Executable, args: list[str]) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.executable is None:
+        names = ', '.join(list_executables(args.package)) or 'none'
+        raise UsageError(f"no executable given; package '{args.package}' has: {names}")
     found = find_executable(args.package, args.executable)
     argv = exec_command(found, [*args.argv, *getattr(args, 'extra', [])])
     sys.stdout.flush()
@@ -101,7 +116,8 @@ _DESCRIPTION = ('Run an executable of a package; the arguments after it, --ros-a
 
 def _add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('package', help='package (distribution) name')
-    parser.add_argument('executable', help='console script or lib/<package> executable')
+    parser.add_argument('executable', nargs='?',
+                        help='console script or lib/<package> executable')
     parser.add_argument('argv', nargs=argparse.REMAINDER, help='arguments for the executable')
     parser.set_defaults(func=_run, accepts_extra=True)
 
@@ -120,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         return _run(args)
     except LaunchError as err:
         print(f'worm run: error: {err}', file=sys.stderr)
-        return 1
+        return err.exit_code
 
 
 if __name__ == '__main__':

@@ -133,3 +133,22 @@ def test_a_type_without_a_definition_names_the_type_and_its_topics(synthetic_bag
     done = _worm('bag', 'compare', str(bag))
     assert done.returncode == 1
     assert "message type 'foo_msgs/msg/Bar' (topic /worm/odom) has no definition" in done.stderr
+
+
+def test_a_bag_whose_nodes_saw_a_second_system_is_not_valid(bag_kit, tmp_path: Path) -> None:
+    store = typestore()
+    t = store.types
+    msgs = bag_kit.messages(bag_kit.Run(duration=4.0), np.random.default_rng(5))
+    header = msgs[0][3].header
+    status = t['diagnostic_msgs/msg/DiagnosticStatus'](
+        1, 'controller: sole publisher',
+        'another publisher of /worm/joint_commands (2 publishers): a second system?',
+        'controller', [])
+    array = t['diagnostic_msgs/msg/DiagnosticArray'](header, [status])
+    bag = bag_kit.write_bag(tmp_path / 'shared', msgs + [
+        ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 2.0, array)])
+    report = build_report(str(bag))
+    assert report.problem.startswith('two systems shared the domain: controller: another '
+                                     'publisher of /worm/joint_commands')
+    assert to_dict(report)['valid'] is False
+    assert '**NOT VALID: two systems shared the domain' in to_markdown(report)

@@ -14,7 +14,7 @@ from worm_analysis.compare import (
 )
 from worm_analysis.errors import CompareOptionError, NotEnoughDataError
 from worm_analysis.labels import DEFAULT_HARDWARE, DEFAULT_TWIN, HARDWARE, streams_of, TWIN
-from worm_analysis.loop_health import DIAGNOSTICS, twin_loop, TwinLoop
+from worm_analysis.loop_health import DIAGNOSTICS, shared_domain, twin_loop, TwinLoop
 from worm_analysis.report import DisplacementSource, Report
 from worm_bag.reader import (
     BagData,
@@ -149,5 +149,6 @@ def build_report(bag_a: str, bag_b: str | None = None,
         if (loop := twin_loop(data)) is not None:
             twin[run or TWIN] = loop
     bags = (bag_a,) if bag_b is None else (bag_a, bag_b)
+    shared = next((s for _, data in runs if (s := shared_domain(data))), '')
     return Report(bags, streams, joints, displacement, controllers, tuple(notes), twin,
-                  skipped, sources)
+                  skipped, sources, shared)

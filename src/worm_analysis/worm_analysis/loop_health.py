@@ -19,7 +19,7 @@ from worm_sim.twin_loop import MIN_REAL_TIME_FACTOR  # the twin's own rule for b
 
 
 __all__ = ['DIAGNOSTICS', 'DIAGNOSTIC_ARRAY', 'MIN_REAL_TIME_FACTOR', 'TwinLoop',
-           'simulation_windows', 'twin_loop']
+           'shared_domain', 'simulation_windows', 'twin_loop']
 
 DIAGNOSTICS = '/diagnostics'
 DIAGNOSTIC_ARRAY = 'diagnostic_msgs/msg/DiagnosticArray'
@@ -69,6 +69,18 @@ def simulation_windows(messages: list[tuple[int, Any]]) -> list[dict[str, str]]:
             if status.name.endswith(_SUFFIX):
                 found.append({kv.key: kv.value for kv in status.values})
     return found
+
+
+def shared_domain(bag: BagData, topic: str = DIAGNOSTICS) -> str:
+    """'' or the first WARN of a node's ``sole publisher`` check (worm_common.diagnostics)."""
+    if not bag.has(topic, DIAGNOSTIC_ARRAY):
+        return ''
+    for _, msg in bag.messages[topic]:
+        for status in msg.status:
+            level = status.level[0] if isinstance(status.level, bytes) else int(status.level)
+            if status.name.endswith(': sole publisher') and level >= 1:
+                return f'{status.name.split(":")[0]}: {status.message}'
+    return ''
 
 
 def twin_loop(bag: BagData, topic: str = DIAGNOSTICS) -> TwinLoop | None:

@@ -60,6 +60,8 @@ class Report:
     skipped: dict[str, dict[str, int]] = field(default_factory=dict)
     #: Where each displacement is from (same keys as :attr:`displacement`).
     displacement_sources: dict[str, DisplacementSource] = field(default_factory=dict)
+    #: '' or what a node said of a second system publishing its topics during the run.
+    shared_domain: str = ''
 
     @property
     def two_runs(self) -> bool:
@@ -78,6 +80,14 @@ class Report:
             return ''
         text = lag_sentence(self.joints.lag.lag, *self.streams)
         return text if self.joints.lag.success else f'{text}; unreliable: {self.joints.lag.reason}'
+
+    @property
+    def problem(self) -> str:
+        """'' if the comparison is valid, else why not (a shared domain, a twin behind time)."""
+        if self.shared_domain:
+            return (f'two systems shared the domain: {self.shared_domain}; the bag mixes their '
+                    'messages')
+        return self.twin_problem
 
     @property
     def twin_problem(self) -> str:
@@ -145,7 +155,7 @@ def to_dict(report: Report) -> dict[str, Any]:
                  next(iter(report.twin.values()), None))
     ref, other = report.streams
     return {
-        'valid': not report.twin_problem, 'problem': report.twin_problem,
+        'valid': not report.problem, 'problem': report.problem,
         'twin': _twin_dict(worst) if worst is not None else None,
         'twin_by_run': {k: _twin_dict(v) for k, v in report.twin.items()},
         'bags': list(report.bags),
@@ -214,7 +224,10 @@ def _md_ctrl(title: str, c: ControllerMetrics) -> list[str]:
 def to_markdown(report: Report) -> str:
     """The report for a terminal or a lab notebook (degrees, centimetres)."""
     lines = ['# worm bag compare', '']
-    if report.twin_problem:
+    if report.shared_domain:
+        lines += [f'**NOT VALID: {report.problem}. Give each system a ROS_DOMAIN_ID of its '
+                  'own.**', '']
+    elif report.twin_problem:
         lines += [f'**NOT VALID: {report.twin_problem}. This run does not compare the robot with '
                   'its twin; give the twin a core of its own or a lighter physics setting '
                   '(docs/bringup.md).**', '']

@@ -18,11 +18,14 @@ from worm_common import messages, ros
 from worm_common.stamps import stamp_seconds
 
 
-__all__ = ['RECORDER_NODES', 'REPORT_TOPICS', 'DemoMonitor', 'GaitRequest']
+__all__ = ['RECORDER_NODES', 'REPORT_TOPICS', 'SOLE_TOPICS', 'DemoMonitor', 'GaitRequest']
 
 #: The topics the demo's report reads from the bag (relative to the monitor's namespace).
 REPORT_TOPICS = ('gait/status', 'twin/odom', 'joint_states', 'twin/joint_states',
                  'controller/state')
+#: Topics one system's nodes publish, one publisher each: a second one is a second system.
+SOLE_TOPICS = ('joint_states', 'twin/joint_states', 'joint_commands', 'joint_setpoints',
+               'gait/status')
 #: Node name prefixes of the recorders the launch files start: ``worm bag record``'s node
 #: (worm_bag.runtime_source), or rosbag2's where ``ros2`` is there (worm_bag.record_main).
 RECORDER_NODES = ('worm_bag_recorder', 'rosbag2_recorder')
@@ -59,6 +62,8 @@ class DemoMonitor(ros.Node):
         self._command = self.create_publisher(messages.GaitCommand, 'gait/command', latched)
         self._last_key: tuple[Any, ...] = ()
         self._statuses = 0
+        #: Topics seen with a second publisher during the run: topic -> most publishers.
+        self.crowded: dict[str, int] = {}
 
     def _count(self, topic: str, _msg: Any) -> None:
         self.counts[topic] += 1
@@ -93,6 +98,22 @@ class DemoMonitor(ros.Node):
         if key != self._last_key:
             self._last_key = key
             self._say(line)
+
+    def crowded_topics(self, more_than: int) -> dict[str, int]:
+        """The SOLE_TOPICS with more than ``more_than`` publishers: resolved topic -> count."""
+        counts = {t: int(self.count_publishers(t))
+                  for t in (self.resolve_topic_name(s) for s in SOLE_TOPICS)}
+        found = {t: n for t, n in counts.items() if n > more_than}
+        if more_than >= 1:
+            self.crowded.update(found)
+        return found
+
+    def others_in_namespace(self) -> list[str]:
+        """Nodes of another system in our namespace (every node there but this one)."""
+        ns = self.get_namespace()
+        return sorted(f'{n_ns.rstrip("/")}/{name}' for name, n_ns in
+                      self.get_node_names_and_namespaces()
+                      if n_ns == ns and name != self.get_name())
 
     def system_up(self) -> bool:
         """Hardware and twin joint states flow, and the planner reports."""

@@ -5,17 +5,27 @@ A node hands :class:`Diagnostics` a function returning :class:`~worm_description
 records (its rules, which live in the cores and are tested there); this module is the one
 place they become a ``diagnostic_msgs/DiagnosticArray``. The message classes load when first
 used, so glue modules can import this one without a runtime.
+
+Each update also checks that the node is the only publisher of its own output topics (all but
+the shared ones, :data:`SHARED_TOPICS`): a second publisher is a second system on the same
+domain and namespace, which would mix into every subscriber. It is logged once per topic and
+reported as a WARN entry ``<node>: sole publisher`` while it lasts.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+import os
 from typing import Any
 
-from worm_description.health import Health
+from worm_description.health import Health, Level
 
 
-__all__ = ['Diagnostics', 'diagnostic_array']
+__all__ = ['Diagnostics', 'SHARED_TOPICS', 'diagnostic_array', 'other_publishers']
+
+#: Topics many nodes publish by design.
+SHARED_TOPICS = frozenset({'/diagnostics', '/tf', '/tf_static', '/rosout', '/parameter_events',
+                           '/clock'})
 
 Rules = Callable[[], Iterable[Health]]
 
@@ -36,6 +46,29 @@ def diagnostic_array(healths: Iterable[Health], stamp: Any, prefix: str = '') ->
     return array
 
 
+def other_publishers(node: Any) -> dict[str, int]:
+    """The node's own output topics that have more publishers than the node's: topic -> count."""
+    mine: dict[str, int] = {}
+    for publisher in node.publishers:
+        topic = publisher.topic_name
+        if topic not in SHARED_TOPICS:
+            mine[topic] = mine.get(topic, 0) + 1
+    counts = {topic: int(node.count_publishers(topic)) for topic in mine}
+    return {topic: n for topic, n in counts.items() if n > mine[topic]}
+
+
+def sole_publisher_health(others: dict[str, int], node_name: str) -> Health:
+    """OK, or WARN naming each topic another system also publishes."""
+    if not others:
+        return Health('sole publisher', Level.OK, 'no other publisher of its topics',
+                      hardware_id=node_name)
+    domain = os.environ.get('ROS_DOMAIN_ID', '0') or '0'
+    listed = ', '.join(f'{t} ({n} publishers)' for t, n in sorted(others.items()))
+    return Health('sole publisher', Level.WARN,
+                  f'another publisher of {listed}: a second system on ROS_DOMAIN_ID {domain}?',
+                  tuple((t, str(n)) for t, n in sorted(others.items())), node_name)
+
+
 class Diagnostics:
     """Publishes the node's health rules on ``/diagnostics`` every ``period`` seconds."""
 
@@ -47,11 +80,20 @@ class Diagnostics:
         from worm_common import messages
         self._publisher = node.create_publisher(messages.DiagnosticArray, topic, 10)
         self._timer = node.create_timer(period, self.update)
+        self._warned: set[str] = set()
 
     def update(self) -> None:
-        """Evaluate the rules and publish them now."""
+        """Evaluate the rules (and the sole-publisher check) and publish them now."""
         stamp = self._node.get_clock().now().to_msg()
-        self._publisher.publish(diagnostic_array(self._rules(), stamp, self._prefix))
+        others = other_publishers(self._node)
+        for topic in sorted(set(others) - self._warned):
+            self._node.get_logger().warning(
+                f'another publisher of {topic} appeared ({others[topic]} in all): a second '
+                'system on this domain and namespace mixes into every subscriber; give one a '
+                'ROS_DOMAIN_ID of its own')
+        self._warned |= set(others)
+        healths = [*self._rules(), sole_publisher_health(others, self._node.get_name())]
+        self._publisher.publish(diagnostic_array(healths, stamp, self._prefix))
 
     def set_period(self, period: float) -> None:
         """Publish every ``period`` seconds from now on."""

@@ -13,11 +13,12 @@ from datetime import datetime
 import json
 import os
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
 import time
-from typing import Any
+from typing import Any, Callable
 
 
 __all__ = ['register']
@@ -35,6 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument('--out', help='output folder (default out/demo-<date-time>)')
     p.add_argument('--timeout', type=float, default=60.0,
                    help='seconds to wait for the system to come up')
+    p.add_argument('--check-time', type=float, default=1.0,
+                   help='seconds to look for another /worm system on the domain first')
     p.set_defaults(func=run)
 
 
@@ -53,6 +56,44 @@ def _launch(args: argparse.Namespace, out: Path, env: dict[str, str]) -> subproc
                             start_new_session=True)
 
 
+class LaunchWatch:
+    """The launch, followed through its log: alive while it runs and no process has died."""
+
+    #: The launcher's line for a process that ended on its own with a failure.
+    DIED = re.compile(r'^\[ERROR\] \[(?P<label>[^\]]+)\]: process has died')
+
+    def __init__(self, proc: subprocess.Popen[bytes], log: Path) -> None:
+        self.proc = proc
+        self.log = log
+        self.died = ''
+        self._read = 0
+
+    def alive(self) -> bool:
+        """False once the launch ended or its log says a process died (``died`` names it)."""
+        if self.proc.poll() is not None:
+            return False
+        try:
+            with self.log.open('rb') as f:
+                f.seek(self._read)
+                new = f.read()
+        except OSError:
+            return True
+        end = new.rfind(b'\n') + 1         # whole lines only
+        self._read += end
+        for line in new[:end].decode(errors='replace').splitlines():
+            if found := self.DIED.match(line):
+                self.died = found.group('label')
+                return False
+        return True
+
+    def last_lines(self, count: int = 20) -> str:
+        """The last lines of the process that died, else of the whole launch."""
+        lines = self.log.read_text(errors='replace').splitlines(True)
+        if self.died:
+            lines = [line for line in lines if f'[{self.died}]' in line]
+        return ''.join(lines[-count:])
+
+
 def _interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
@@ -67,21 +108,52 @@ def _stop(proc: subprocess.Popen[bytes]) -> int:
     return proc.wait()
 
 
-def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started: float) -> str:
-    """Wait for the system, run the gait; '' on success, else what went wrong."""
+def _domain() -> str:
+    return os.environ.get('ROS_DOMAIN_ID', '') or '0'
+
+
+def _another_system(node: Any, executor: Any, seconds: float) -> str:
+    """'' if no other system shows in ``seconds`` of discovery, else what shows."""
+    from worm_bringup.demo_monitor import spin_until
+    found: dict[str, Any] = {}
+
+    def seen() -> bool:
+        found['topics'] = node.crowded_topics(more_than=0)
+        found['nodes'] = node.others_in_namespace()
+        return bool(found['topics'] or found['nodes'])
+    spin_until(executor, seen, seconds, lambda: True)
+    if not (found.get('topics') or found.get('nodes')):
+        return ''
+    what = ', '.join([*found['topics'], *found['nodes']][:6])
+    return f'another /worm system is running on ROS_DOMAIN_ID {_domain()} ({what})'
+
+
+def _run_gait(args: argparse.Namespace, start: Callable[[], LaunchWatch], started: list[float],
+              watch: list[LaunchWatch]) -> str:
+    """Look for another system, launch, wait for it, run the gait; '' on success, else why."""
     from worm_bringup.demo_monitor import DemoMonitor, GaitRequest, spin_until
     from worm_common import ros
     ros.init(args=[])
     node = DemoMonitor('/worm', _say)
     executor = ros.node_executor()
     executor.add_node(node)
-    alive = lambda: launch.poll() is None  # noqa: E731
     try:
+        other = _another_system(node, executor, args.check_time)
+        if other:
+            return (f'{other}; stop it, or give this demo a domain of its own: '
+                    f'ROS_DOMAIN_ID={int(_domain()) + 1} worm demo ...')
+        started.append(time.monotonic())
+        launch = start()
+        watch.append(launch)
+
+        def alive() -> bool:
+            return launch.alive() and not node.crowded_topics(more_than=1)
         if not spin_until(executor, node.system_up, args.timeout, alive):
-            return f'the system did not come up in {args.timeout} s (joint states: {node.counts})'
+            return _problem(launch, node) or (f'the system did not come up in {args.timeout} s '
+                                              f'(joint states: {node.counts})')
         if not spin_until(executor, node.recorder_ready, 30.0, alive):
-            return 'the recorder never subscribed'
-        _say(f'system up in {time.monotonic() - started:.1f} s from the launch: bus on the '
+            return _problem(launch, node) or 'the recorder never subscribed'
+        _say(f'system up in {time.monotonic() - started[0]:.1f} s from the launch: bus on the '
              'virtual LX-16A bus, twin, planner, controller, recorder')
         # A few idle statuses in the bag before the start: the first cycle is measured whole.
         seen = node.statuses_seen()
@@ -93,17 +165,35 @@ def _run_gait(args: argparse.Namespace, launch: subprocess.Popen[bytes], started
         budget = 3 * gait.phase_time * gait.cycles * 2 + 30
         if not spin_until(executor, lambda: node.finished(gait) or bool(node.refused()), budget,
                           alive):
-            return 'the gait did not finish in time'
+            return _problem(launch, node) or 'the gait did not finish in time'
         if not node.finished(gait):
             return node.refused()
         # Let the bag take the twin's odometry a little past the last cycle's end.
         end = node.status_stamp() + 0.3
         spin_until(executor, lambda: node.odometry_after(end), 5.0, alive)
-        return ''
+        return _problem(launch, node)
     finally:
         executor.shutdown()
         node.destroy_node()
         ros.try_shutdown()
+
+
+def _problem(launch: LaunchWatch, node: Any) -> str:
+    """'' while the launch runs whole and alone on the domain, else what went wrong."""
+    if node.crowded:
+        listed = ', '.join(f'{t} ({n} publishers)' for t, n in sorted(node.crowded.items()))
+        return (f'another system joined ROS_DOMAIN_ID {_domain()} during the run: {listed}; '
+                'the bag mixes both, so the comparison is NOT VALID')
+    return launch_problem(launch)
+
+
+def launch_problem(launch: LaunchWatch) -> str:
+    """'' while the launch runs whole, else which process died or that the launch ended."""
+    if launch.died:
+        return f'{launch.died} died'
+    if launch.proc.poll() is not None:
+        return f'the launch ended (exit {launch.proc.returncode})'
+    return ''
 
 
 def _report(out: Path, runtime: dict[str, str]) -> dict[str, Any]:
@@ -123,6 +213,10 @@ def _report(out: Path, runtime: dict[str, str]) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """The main job."""
+    if args.gui and not (os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY')):
+        print('worm demo: error: --gui needs a display, and DISPLAY is unset; run without --gui '
+              '(headless) or set DISPLAY', file=sys.stderr)
+        return 2
     out = Path(args.out or Path('out') / datetime.now().strftime('demo-%Y%m%d-%H%M%S')).resolve()
     if (out / 'bag').exists():
         print(f'worm demo: error: {out / "bag"} exists already (a previous run); choose another '
@@ -137,22 +231,28 @@ def run(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     runtime = ros.runtime_info()
     _say(f'runtime: {runtime["runtime"]} {runtime["version"]} ({runtime["rmw"]})')
-    started = time.monotonic()
-    launch = _launch(args, out, env)
+    started: list[float] = []
+    watch: list[LaunchWatch] = []
     problem: str | None
     try:
-        problem = _run_gait(args, launch, started)
+        problem = _run_gait(args, lambda: LaunchWatch(_launch(args, out, env), out / 'launch.log'),
+                            started, watch)
     except (KeyboardInterrupt, ros.ExternalShutdownException):
         problem = None  # SIGINT or SIGTERM: a requested stop
     finally:
-        code = _stop(launch)
+        code = _stop(watch[0].proc) if watch else None
+    if not watch:
+        _say(f'FAILED: {problem}' if problem else 'stopped on request before the launch')
+        return 1 if problem else 0
+    launch = watch[0]
     _say(f'launch stopped (exit {code}); the bag is closed')
     if problem is None:
         _say('stopped on request; no report')
         return 0
     if problem:
-        _say(f'FAILED: {problem}; the last lines of {out / "launch.log"}:')
-        print(''.join((out / 'launch.log').read_text(errors='replace').splitlines(True)[-30:]))
+        whose = f"{launch.died}'s" if launch.died else 'the'
+        _say(f'FAILED: {problem}; {whose} last lines in {out / "launch.log"}:')
+        print(launch.last_lines(), end='')
         return 1
     report = _report(out, runtime)
     if not report['valid']:

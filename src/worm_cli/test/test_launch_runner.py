@@ -186,7 +186,7 @@ def test_sigint_to_the_runner_reaches_children_and_exits_zero() -> None:
     assert any('[spin-2] bye' in line for line in rest)
 
 
-def test_plan_processes_labels_and_builds_worm_run_commands(tmp_path: Path) -> None:
+def test_plan_processes_labels_and_runs_each_nodes_executable_directly(tmp_path: Path) -> None:
     params = tmp_path / 'p.yaml'
     params.write_text('/**:\n  ros__parameters: {a: 1}\n')
     text = (f'launch:\n- node: {{pkg: worm_sim, exec: twin, name: twin, param: [{{from: '
@@ -195,11 +195,19 @@ def test_plan_processes_labels_and_builds_worm_run_commands(tmp_path: Path) -> N
     warnings: list[str] = []
     specs = plan_processes(parse_launch(text, {}), warn=warnings.append)
     assert [s.label for s in specs] == ['twin-1', 'gait-2']
-    assert specs[0].argv[1:7] == ('-m', 'worm_cli', 'run', 'worm_sim', 'twin',
-                                  '--ros-args')
+    # The console script's entry point in this interpreter, guarded: no worm run in between.
+    assert specs[0].argv[:2] == (sys.executable, '-c')
+    assert "import_module('worm_sim.entry_points')" in specs[0].argv[2]
+    assert specs[0].argv[3] == '--ros-args'
+    assert "sys.argv[0] = 'planner'" in specs[1].argv[2]
     assert '--params-file' in specs[0].argv and str(params) in specs[0].argv
     assert not any('missing.yaml' in a for a in specs[0].argv)
     assert 'Parameter file path is not a file' in warnings[0]
+
+
+def test_a_node_whose_executable_is_not_here_is_left_to_worm_run() -> None:
+    plan = parse_launch('launch:\n- node: {pkg: worm_sim, exec: nope}\n', {})
+    assert plan_processes(plan)[0].argv[1:6] == ('-m', 'worm_cli', 'run', 'worm_sim', 'nope')
 
 
 def test_plan_processes_accepts_a_command_hook() -> None:

@@ -146,7 +146,7 @@ def test_worm_launch_print_and_show_args(prefix: Path, tmp_path: Path) -> None:
     assert "'greeting':" in shown.stdout and "(default: 'hi')" in shown.stdout
     printed = run_module('worm_cli.cli', 'launch', '--print', str(launch_file), 'greeting:=x')
     assert printed.returncode == 0, printed.stderr
-    assert '-m worm_cli run fake_pkg echo_args x --ros-args' in printed.stdout
+    assert 'lib/fake_pkg/echo_args x --ros-args' in printed.stdout
 
 
 def test_unknown_launch_arguments_are_refused_with_the_closest_name(tmp_path: Path) -> None:

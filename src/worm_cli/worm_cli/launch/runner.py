@@ -29,6 +29,7 @@ import threading
 import time
 from typing import IO, TextIO
 
+from worm_cli.errors import LaunchError
 from worm_cli.launch.actions import (
     ExecuteAction,
     LaunchPlan,
@@ -38,7 +39,7 @@ from worm_cli.launch.actions import (
 )
 
 
-__all__ = ['ProcessSpec', 'worm_run_command', 'plan_processes', 'LaunchRunner']
+__all__ = ['ProcessSpec', 'node_command', 'plan_processes', 'LaunchRunner']
 
 
 @dataclass(frozen=True)
@@ -56,14 +57,26 @@ class ProcessSpec:
     cwd: str | None = None
 
 
-def worm_run_command(node: NodeAction) -> list[str]:
-    """``worm run <pkg> <exec> <node argv>`` for ``node``, as ``python -m`` of the run verb."""
-    return [sys.executable, '-m', 'worm_cli', 'run', node.package, node.executable,
-            *node.node_argv()]
+def node_command(node: NodeAction) -> list[str]:
+    """
+    The command of ``node``: its executable, found as ``worm run`` finds it, run directly.
+
+    Found here, once, instead of by a ``worm run`` process per node that then executes it: that
+    hop cost each node a second interpreter and an entry-point scan (0.2 s of CPU) at start-up.
+    One not found here (a package of another machine, in ``--print``) is left to ``worm run``
+    (``python -m worm_cli run``), which says what is missing when it runs, as ros2 launch does.
+    """
+    from worm_cli.verbs.run import exec_command, find_executable
+    try:
+        found = find_executable(node.package, node.executable)
+    except LaunchError:
+        return [sys.executable, '-m', 'worm_cli', 'run', node.package, node.executable,
+                *node.node_argv()]
+    return exec_command(found, node.node_argv())
 
 
 def plan_processes(plan: LaunchPlan,
-                   command: Callable[[NodeAction], list[str]] = worm_run_command,
+                   command: Callable[[NodeAction], list[str]] = node_command,
                    warn: Callable[[str], None] | None = None) -> list[ProcessSpec]:
     """
     Processes for the nodes and executables of ``plan``; nodes' commands built by ``command``.

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 import importlib
-from importlib import metadata
 import importlib.util
 import os
 from pathlib import Path
@@ -111,12 +110,14 @@ def runtime_info() -> dict[str, str]:
         from rclpy.utilities import get_rmw_implementation_identifier
         return {'runtime': 'rclpy', 'version': _rclpy_version(),
                 'rmw': str(get_rmw_implementation_identifier())}
+    from importlib import metadata  # here, not at import: 0.05-0.1 s of every node's start
     return {'runtime': 'dds', 'version': f'cyclonedds {metadata.version("cyclonedds")}',
             'rmw': 'built-in (rmw_cyclonedds_cpp wire layout)'}
 
 
 def _rclpy_version() -> str:
     """The version of rclpy: its PyPI wheel's, or the package.xml of a ROS 2 installation."""
+    from importlib import metadata
     for dist in ('ros-rclpy', 'rclpy'):
         try:
             return metadata.version(dist)

@@ -54,19 +54,20 @@ COPY --chown=worm:worm src/worm_driver/package.xml src/worm_driver/
 COPY --chown=worm:worm src/worm_sim/package.xml src/worm_sim/
 COPY --chown=worm:worm src/worm_bag/package.xml src/worm_bag/
 COPY --chown=worm:worm src/worm_analysis/package.xml src/worm_analysis/
+COPY --chown=worm:worm src/worm_view/package.xml src/worm_view/
 COPY --chown=worm:worm src/worm_bringup/package.xml src/worm_bringup/
 # hadolint ignore=DL3008
 RUN apt-get update \
     && apt-get install -y --no-install-recommends python3-pip "ros-${ROS_DISTRO}-rmw-cyclonedds-cpp" \
     && rosdep update --rosdistro "${ROS_DISTRO}" \
     && rosdep install --from-paths src --ignore-src -y --rosdistro "${ROS_DISTRO}" \
-        --skip-keys "python3-pybullet-pip python3-rosbags-pip" \
+        --skip-keys "python3-pybullet-pip python3-rosbags-pip python3-foxglove-sdk-pip" \
     && rm -rf /var/lib/apt/lists/*
 
 COPY --from=pybullet /wheels /tmp/wheels
 RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/constraints.txt \
     && pip install --no-cache-dir -c /tmp/constraints.txt /tmp/wheels/pybullet-*.whl \
-        "rosbags>=0.11,<0.12" \
+        "rosbags>=0.11,<0.12" "foxglove-sdk>=0.30.3,<0.31" \
     && if [ "${DDS_BACKEND}" = true ]; then \
         pip install --no-cache-dir -c /tmp/constraints.txt "cyclonedds>=11.0.1,<12"; fi \
     && rm -rf /tmp/wheels /tmp/constraints.txt

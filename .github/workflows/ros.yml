@@ -53,11 +53,11 @@ jobs:
         run: |
           rosdep update --rosdistro jazzy
           rosdep install --from-paths src --ignore-src -y --rosdistro jazzy \
-            --skip-keys "python3-pybullet-pip python3-rosbags-pip"
+            --skip-keys "python3-pybullet-pip python3-rosbags-pip python3-foxglove-sdk-pip"
       - name: Python packages (pinned to the system numpy)
         run: |
           python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/constraints.txt
-          pip install -c /tmp/constraints.txt .wheels/pybullet-*.whl 'rosbags>=0.11,<0.12' \
+          pip install -c /tmp/constraints.txt .wheels/pybullet-*.whl 'rosbags>=0.11,<0.12' 'foxglove-sdk>=0.30.3,<0.31' \
             'cyclonedds>=11.0.1,<12'
       - name: colcon build
         run: |

@@ -57,3 +57,19 @@ def test_a_node_warns_when_another_publisher_of_its_own_topic_appears(
                  '-r', 'joint_states:=joint_commands')
     ctl.wait_for(r'\[WARN\].*another publisher of /worm/joint_commands appeared \(2 in all\)',
                  timeout=30)
+
+
+def test_demo_with_the_live_view_prints_its_address_and_keeps_real_time(
+        procs: ProcessGroup, tmp_path: Path) -> None:
+    import json
+    import socket
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    demo = procs.worm('demo', 'demo', '--cycles', '1', '--view', '--view-port', str(port),
+                      '--out', str(tmp_path / 'demo'))
+    assert demo.wait(180) == 0, demo.output
+    demo.wait_for(rf'live view: ws://127\.0\.0\.1:{port}')
+    report = json.loads((tmp_path / 'demo' / 'report.json').read_text())
+    assert report['valid'], report['problem']
+    assert report['twin']['dropped_s'] == 0.0

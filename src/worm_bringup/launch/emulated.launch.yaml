@@ -19,6 +19,8 @@ launch:
 - arg: {name: solver_iterations, default: '50', description: 'twin solver iterations'}
 - arg: {name: record, default: 'false', description: 'record every topic into a bag'}
 - arg: {name: bag, default: '', description: 'bag directory (default rosbag2_<date>)'}
+- arg: {name: view, default: 'false', description: 'serve the live view on Foxglove WebSocket (worm_view, docs/view.md)'}
+- arg: {name: view_port, default: '8765', description: 'port of the live view (127.0.0.1)'}
 - node:
     if: $(var wire_timing)
     pkg: worm_driver
@@ -53,3 +55,5 @@ launch:
     - {name: solver_iterations, value: $(var solver_iterations)}
     - {name: record, value: $(var record)}
     - {name: bag, value: $(var bag)}
+    - {name: view, value: $(var view)}
+    - {name: view_port, value: $(var view_port)}

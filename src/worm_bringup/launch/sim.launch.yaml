@@ -17,6 +17,8 @@ launch:
 - arg: {name: solver_iterations, default: '50', description: 'twin solver iterations'}
 - arg: {name: record, default: 'false', description: 'record every topic into a bag'}
 - arg: {name: bag, default: '', description: 'bag directory (default rosbag2_<date>)'}
+- arg: {name: view, default: 'false', description: 'serve the live view on Foxglove WebSocket (worm_view, docs/view.md)'}
+- arg: {name: view_port, default: '8765', description: 'port of the live view (127.0.0.1)'}
 - group:
     children:
     - push-ros-namespace: {namespace: $(var namespace)}
@@ -52,3 +54,12 @@ launch:
     exec: record
     name: recorder
     args: --output=$(var bag) --all
+- node:
+    if: $(var view)
+    pkg: worm_view
+    exec: view
+    name: view
+    namespace: $(var namespace)
+    param:
+    - {name: namespace, value: /$(var namespace)}
+    - {name: port, value: $(var view_port)}

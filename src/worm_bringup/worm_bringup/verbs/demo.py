@@ -33,6 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument('--law', default='pd', choices=['pd', 'pid', 'fpid', 'smc'])
     p.add_argument('--surface', default='wood')
     p.add_argument('--gui', action='store_true', help='show the PyBullet window')
+    p.add_argument('--view', action='store_true',
+                   help='serve the live view on ws://127.0.0.1:PORT for Foxglove (docs/view.md)')
+    p.add_argument('--view-port', type=int, default=8765, help='port of the live view')
     p.add_argument('--out', help='output folder (default out/demo-<date-time>)')
     p.add_argument('--timeout', type=float, default=60.0,
                    help='seconds to wait for the system to come up')
@@ -49,7 +52,8 @@ def _launch(args: argparse.Namespace, out: Path, env: dict[str, str]) -> subproc
     argv = [sys.executable, '-m', 'worm_cli', 'launch', 'worm_bringup',
             'emulated.launch.yaml', f'port:={out / "ttyV0"}',
             'record:=true', f'bag:={out / "bag"}', f'gui:={str(args.gui).lower()}',
-            f'law:={args.law}', f'surface:={args.surface}']
+            f'law:={args.law}', f'surface:={args.surface}',
+            f'view:={str(args.view).lower()}', f'view_port:={args.view_port}']
     log = open(out / 'launch.log', 'wb')
     _say('starting: worm ' + ' '.join(argv[3:]))
     return subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT,
@@ -85,6 +89,15 @@ class LaunchWatch:
                 self.died = found.group('label')
                 return False
         return True
+
+    def wait_for(self, pattern: str, timeout: float) -> str:
+        """The first match's group 1 of ``pattern`` in the log within ``timeout`` s, or ''."""
+        end = time.monotonic() + timeout
+        while True:
+            found = re.search(pattern, self.log.read_text(errors='replace'))
+            if found or time.monotonic() > end or not self.alive():
+                return found.group(1).strip() if found else ''
+            time.sleep(0.1)
 
     def last_lines(self, count: int = 20) -> str:
         """The last lines of the process that died, else of the whole launch."""
@@ -155,6 +168,9 @@ def _run_gait(args: argparse.Namespace, start: Callable[[], LaunchWatch], starte
             return _problem(launch, node) or 'the recorder never subscribed'
         _say(f'system up in {time.monotonic() - started[0]:.1f} s from the launch: bus on the '
              'virtual LX-16A bus, twin, planner, controller, recorder')
+        if args.view:
+            line = launch.wait_for(r'view up: (ws://\S+.*)', 10.0)
+            _say(f'live view: {line}' if line else 'live view: not up yet (see launch.log)')
         # A few idle statuses in the bag before the start: the first cycle is measured whole.
         seen = node.statuses_seen()
         spin_until(executor, lambda: node.statuses_seen() >= seen + 3, 5.0, alive)

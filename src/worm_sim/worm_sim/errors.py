@@ -3,7 +3,8 @@
 from worm_description.errors import WormError
 
 
-__all__ = ['CommandError', 'ModeError', 'ModelError', 'SceneError', 'SimConfigError', 'SimError']
+__all__ = ['CommandError', 'DisplayError', 'ModeError', 'ModelError', 'SceneError',
+           'SimConfigError', 'SimError']
 
 
 class SimError(WormError):
@@ -20,6 +21,10 @@ class SceneError(SimError, ValueError):
 
 class ModelError(SimError):
     """The robot model cannot be built or loaded."""
+
+
+class DisplayError(ModelError):
+    """A GUI world was asked for where no window can open (no display, X server refusing)."""
 
 
 class ModeError(SimError):

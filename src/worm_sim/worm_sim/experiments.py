@@ -1,18 +1,17 @@
 """
-The thesis' locomotion experiments in the PyBullet world (Tables 6.1 and 6.2) and the solver study.
+The thesis' locomotion experiments in the PyBullet world (Tables 6.1 and 6.2).
 
 A run plays the gait from worm_gait (home → A → B → home, cubic transitions, joint-uniform as in
 the thesis or anchored, see worm_gait.transitions) through the servo model at the physics rate
 and records, at the end of every cycle, the x of the head tip, the tail end and the centre of
-mass. All lengths in m; the tables print cm like the thesis.
+mass. All lengths in m; the tables print cm like the thesis. The solver study that chose the
+physics settings is :mod:`worm_sim.convergence`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 import math
-import time
 
 import numpy as np
 
@@ -24,9 +23,8 @@ from worm_sim.scene import FrictionUse
 from worm_sim.world import PhysicsConfig, World
 
 
-__all__ = ['ConvergenceRow', 'GaitRun', 'ISAAC_TABLE_6_1', 'StepRow', 'SurfaceRow',
-           'THESIS_TABLE_6_2', 'convergence_study', 'kinematic_bound', 'mean_abs_error',
-           'run_gait', 'steps_table', 'surfaces_table']
+__all__ = ['GaitRun', 'ISAAC_TABLE_6_1', 'StepRow', 'SurfaceRow', 'THESIS_TABLE_6_2',
+           'kinematic_bound', 'mean_abs_error', 'run_gait', 'steps_table', 'surfaces_table']
 
 #: Table 6.1 (Isaac Sim, thesis): η desired [cm] → η actual [cm].
 ISAAC_TABLE_6_1: dict[float, float] = {
@@ -97,35 +95,6 @@ def run_gait(step: float, surface: str | float | Surface = 'wood', cycles: int =
 def _marks(world: World) -> tuple[float, float, float]:
     return (float(world.head_position()[0]), float(world.tail_position()[0]),
             float(world.centre_of_mass()[0]))
-
-
-@dataclass(frozen=True)
-class ConvergenceRow:
-    """One solver setting: mean head displacement per cycle [m] per surface, step cost [s]."""
-
-    rate: float
-    iterations: int
-    displacement: dict[str, float]
-    #: CPU seconds per physics step of this process, over the whole gait runs.
-    step_cost: float
-    residual: float = PhysicsConfig.solver_residual_threshold
-
-
-def convergence_study(settings: Sequence[tuple[float, int, float]], surfaces: tuple[str, ...] = (
-        'wood', 'smooth_fabric'), step: float = 0.02, cycles: int = 2) -> list[ConvergenceRow]:
-    """Run the gait at every (rate, iterations, residual threshold) on ``surfaces``."""
-    rows = []
-    for rate, iters, residual in settings:
-        physics = PhysicsConfig(rate=rate, solver_iterations=iters,
-                                solver_residual_threshold=residual)
-        out, cost = {}, 0.0
-        for name in surfaces:
-            t0 = time.process_time()
-            run = run_gait(step, name, cycles, physics=physics)
-            cost += (time.process_time() - t0) / (cycles * 3.0 * rate + 0.2 * rate)
-            out[name] = run.mean_head
-        rows.append(ConvergenceRow(rate, iters, out, cost / len(surfaces), residual))
-    return rows
 
 
 @dataclass(frozen=True)

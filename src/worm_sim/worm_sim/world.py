@@ -2,9 +2,9 @@
 The PyBullet world: one ``BulletClient`` holding the ground, the robot from its URDF and obstacles.
 
 Pure (pybullet + numpy). DIRECT by default, GUI on request. The one place that talks to PyBullet
-(with its client, :mod:`worm_sim.client`): the servo model drives the joints through the
-world's :class:`JointMotors`, the range sensor casts and draws its rays with
-:meth:`World.cast_rays` and :meth:`World.draw_line`, the twin reads
+(with its client, :mod:`worm_sim.client`, which imports PyBullet without its banner): the servo
+model drives the joints through the world's :class:`JointMotors`, the range sensor casts and
+draws its rays with :meth:`World.cast_rays` and :meth:`World.draw_line`, the twin reads
 :meth:`World.base_odometry`. Every accessor returns a copy (tuples or fresh arrays) so callers
 never alias simulator state. Joint order is ``joint_1`` (head end) … ``joint_5``; link order
 ``link_1`` (head, ``base_link``) … ``link_6`` (tail).
@@ -20,10 +20,9 @@ import tempfile
 from types import TracebackType
 
 import numpy as np
-import pybullet
 
 from worm_description.robot import default_robot, RobotParameters, Surface
-from worm_sim.client import Client, connect
+from worm_sim.client import Client, connect, pybullet
 from worm_sim.errors import ModelError, SimConfigError
 from worm_sim.scene import Box, FrictionUse, ground_mu, Scene
 from worm_sim.servo import ServoConfig, ServoDriver

@@ -6,7 +6,9 @@
 - ``worm sim surfaces [--step M] [--cycles N] [--transition T] [--json]``: Table 6.2 in the sim.
 - ``worm sim steps [--surface S] [--cycles N] [--transition T] [--servo-range] [--json]``:
   Table 6.1 in the sim.
-- ``worm sim convergence [--json]``: the solver study behind the default physics settings.
+- ``worm sim convergence [--json]``: the solver study behind the physics settings, the twin
+  node's (from TwinConfig's defaults) and the experiments' (PhysicsConfig's) marked; a line per
+  setting on stderr as it completes (on a terminal also the one running), the table at the end.
 
 PyBullet (and everything importing it) is imported inside the sub-commands, so loading this verb
 module, as every ``worm`` command does, stays light and silent.
@@ -15,28 +17,23 @@ module, as every ``worm`` command does, stays light and silent.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from dataclasses import asdict
 import json
 import math
 import sys
-from typing import Any, TYPE_CHECKING
+import time
+from typing import Any, TextIO, TYPE_CHECKING
 
 from worm_sim.urdf import robot_urdf, source_urdf_path, write_urdf
 
 
 if TYPE_CHECKING:
+    from worm_sim.convergence import ConvergenceRow, SolverSetting
     from worm_sim.world import PhysicsConfig
 
 
 __all__ = ['register']
-
-#: (rate [Hz], iterations, residual threshold): PyBullet's default threshold 1e-7, then the
-#: looser thresholds that let the solver stop early once converged.
-CONVERGENCE_GRID = [(r, i, 1e-7) for r, i in (
-    (240, 50), (240, 100), (240, 200), (500, 100), (500, 200), (1000, 50), (1000, 100),
-    (1000, 200), (2000, 200), (2000, 400), (4000, 400))] + [
-    (500, 100, 1e-5), (500, 100, 1e-4), (1000, 100, 1e-5), (1000, 200, 1e-6),
-    (1000, 200, 1e-5), (1000, 200, 1e-4)]
 
 
 def _physics(args: argparse.Namespace) -> PhysicsConfig:
@@ -49,10 +46,12 @@ def _physics(args: argparse.Namespace) -> PhysicsConfig:
                                                     if args.residual is None else args.residual))
 
 
-def _dump(rows: list[Any], extra: dict[str, Any] | None = None) -> None:
+def _dump(rows: list[Any], extra: dict[str, Any] | None = None,
+          per_row: Callable[[Any], dict[str, Any]] | None = None) -> None:
     def clean(v: Any) -> Any:
         return None if isinstance(v, float) and not math.isfinite(v) else v
-    data = [{k: clean(v) for k, v in asdict(r).items()} for r in rows]
+    data = [{k: clean(v) for k, v in {**asdict(r), **(per_row(r) if per_row else {})}.items()}
+            for r in rows]
     print(json.dumps({'rows': data, **(extra or {})}, indent=2))
 
 
@@ -111,17 +110,50 @@ def _steps(args: argparse.Namespace) -> int:
 
 
 def _convergence(args: argparse.Namespace) -> int:
-    from worm_sim.experiments import convergence_study
-    rows = convergence_study(CONVERGENCE_GRID, step=args.step, cycles=args.cycles)
+    from worm_sim.config import TwinConfig
+    from worm_sim.convergence import convergence_grid, convergence_study
+    from worm_sim.world import PhysicsConfig
+    grid = convergence_grid({'twin node': TwinConfig().physics, 'experiments': PhysicsConfig()})
+    rows = convergence_study(grid, step=args.step, cycles=args.cycles,
+                             progress=_ConvergenceProgress(sys.stderr, len(grid)))
     if args.json:
-        _dump(rows)
+        _dump(rows, per_row=lambda r: {'cpu_per_sim_second': r.cpu_per_sim_second})
         return 0
-    print('rate  iterations  residual  wood [cm]  smooth fabric [cm]  CPU µs/step')
+    print(f'η = {args.step * 100:g} cm, {args.cycles} cycles, phase time 1 s; mean head '
+          'displacement per cycle; CPU of this process')
+    print(f'{"rate":>5s} {"iterations":>10s} {"residual":>8s} {"wood [cm]":>9s} '
+          f'{"smooth fabric [cm]":>18s} {"CPU µs/step":>11s} {"CPU ms per sim s":>16s}  use')
     for r in rows:
         d = r.displacement
-        print(f'{r.rate:5.0f} {r.iterations:5d} {r.residual:9.0e} {d["wood"] * 100:10.3f} '
-              f'{d["smooth_fabric"] * 100:12.3f} {r.step_cost * 1e6:12.0f}')
+        print(f'{r.rate:5.0f} {r.iterations:10d} {r.residual:8.0e} {d["wood"] * 100:9.3f} '
+              f'{d["smooth_fabric"] * 100:18.3f} {r.step_cost * 1e6:11.0f} '
+              f'{r.cpu_per_sim_second * 1e3:16.0f}  {r.use}'.rstrip())
     return 0
+
+
+class _ConvergenceProgress:
+    """A line per setting on ``stream`` as it completes; on a terminal also the one running."""
+
+    def __init__(self, stream: TextIO, total: int) -> None:
+        self._stream, self._total = stream, total
+        self._tty = stream.isatty()
+        self._started = time.monotonic()
+
+    def __call__(self, index: int, setting: SolverSetting, row: ConvergenceRow | None) -> None:
+        head = f'[{index + 1}/{self._total}] {setting.describe()}'
+        if row is None:
+            self._started = time.monotonic()
+            if self._tty:
+                self._stream.write(f'\r\x1b[K{head} …')
+                self._stream.flush()
+            return
+        took = time.monotonic() - self._started
+        figures = ', '.join(f'{name.replace("_", " ")} {d * 100:.3f} cm'
+                            for name, d in row.displacement.items())
+        line = (f'{head}: {figures}, {row.step_cost * 1e6:.0f} µs/step, '
+                f'{row.cpu_per_sim_second * 1e3:.0f} ms CPU per sim s ({took:.1f} s)')
+        self._stream.write(f'\r\x1b[K{line}\n' if self._tty else f'{line}\n')
+        self._stream.flush()
 
 
 def _transition(args: argparse.Namespace) -> Any:
@@ -162,7 +194,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                             '(default: also ±90°)')
     _run_options(steps, 3)
     steps.set_defaults(func=_steps)
-    conv = sub.add_parser('convergence', help='solver study: rate × iterations')
+    conv = sub.add_parser('convergence',
+                          help='solver study: rate × iterations × residual (progress on stderr)')
     conv.add_argument('--step', type=float, default=0.02, help='step length η [m]')
     conv.add_argument('--cycles', type=int, default=2, help='gait cycles per run')
     conv.add_argument('--json', action='store_true', help='print JSON')

@@ -79,3 +79,9 @@ def test_pybullet_loads_urdf_with_thesis_masses_and_frames(tmp_path: Path) -> No
         assert link2[2] > 0.5, 'a positive joint_1 angle must lift the tailward links'
     finally:
         client.disconnect()
+
+
+def test_no_ament_index_means_no_installed_urdf_not_an_error(monkeypatch) -> None:
+    from worm_sim.urdf import installed_urdf_path
+    monkeypatch.delenv('AMENT_PREFIX_PATH', raising=False)
+    assert installed_urdf_path() is None

@@ -116,7 +116,7 @@ def installed_urdf_path() -> Path | None:
     try:
         from ament_index_python.packages import get_package_share_directory
         path = Path(get_package_share_directory('worm_sim')) / 'urdf' / 'worm.urdf'
-    except (ImportError, LookupError, ValueError):
+    except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
         return None
     return path if path.is_file() else None
 

@@ -37,11 +37,7 @@ class AssetStore:
 def robot_assets() -> AssetStore:
     """The robot's URDF under :data:`URDF_URI`."""
     from worm_sim.urdf import installed_urdf_path, robot_urdf, source_urdf_path
-    try:
-        installed = installed_urdf_path()
-    except OSError:  # ament_index without AMENT_PREFIX_PATH raises EnvironmentError
-        installed = None
-    for path in (installed, source_urdf_path()):
+    for path in (installed_urdf_path(), source_urdf_path()):
         if path is not None and path.is_file():
             return AssetStore({URDF_URI: path.read_bytes()})
     return AssetStore({URDF_URI: robot_urdf().encode('utf-8')})

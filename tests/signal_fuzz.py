@@ -61,6 +61,7 @@ TARGETS: dict[str, Target] = {t.name: t for t in (
     Target('param get', _exe('worm', 'param', 'get', '/nobody', 'rate', '--timeout', '30')),
     Target('bag record', _exe('worm', 'bag', 'record', '-o', '{tmp}/bag', '/nothing'),
            bags=('bag',), records=True),
+    Target('launch', _exe('worm', 'launch', 'worm_bringup', 'sim.launch.yaml')),
     Target('demo', _exe('worm', 'demo', '--out', '{tmp}/demo', '--cycles', '1'),
            bags=('demo/bag',), logs=('demo/launch.log',)),
 )}

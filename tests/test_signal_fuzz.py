@@ -24,7 +24,7 @@ TRIALS = schedule(SEED, per_target=1)
 def test_the_fuzz_covers_every_target_and_both_signals() -> None:
     assert {t.target for t in TRIALS} == {
         'bus', 'virtual_bus', 'twin', 'planner', 'controller', 'record', 'topic echo',
-        'topic hz', 'param get', 'bag record', 'demo'}
+        'topic hz', 'param get', 'bag record', 'launch', 'demo'}
     assert len({t.sig for t in TRIALS}) == 2
     assert all(0.0 <= t.delay <= 3.0 for t in TRIALS)
 

@@ -28,12 +28,12 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / _TICK
 
 
-def assert_stops_cleanly(proc: Proc, sig: int) -> None:
+def assert_stops_cleanly(proc: Proc, sig: int, code: int = 0) -> None:
     proc.signal(sig)
     t0 = time.monotonic()
-    code = proc.wait(timeout=10)
+    got = proc.wait(timeout=10)
     assert time.monotonic() - t0 < 2.0, f'{proc.name} took {time.monotonic() - t0:.2f} s'
-    assert code == 0, proc.output
+    assert got == code, proc.output
     assert 'Traceback' not in proc.output, proc.output
 
 
@@ -49,6 +49,8 @@ WAITS = {
     'bag record': (('bag', 'record', '-o', '{tmp}/bag', '/nothing'), 'waiting for: /nothing',
                    signal.SIGINT),
 }
+#: Exit status on the signal: a recording that got nothing says so and exits 1 (docs/bags.md).
+STOPPED_CODE = {'bag record': 1}
 
 
 def test_waiting_verbs_sleep_and_end_on_a_signal(procs: ProcessGroup, tmp_path: Path) -> None:
@@ -70,4 +72,4 @@ def test_waiting_verbs_sleep_and_end_on_a_signal(procs: ProcessGroup, tmp_path: 
     print('\n' + report)
     assert all(share < CPU_LIMIT for share in shares.values()), report
     for verb, proc in started.items():
-        assert_stops_cleanly(proc, WAITS[verb][2])
+        assert_stops_cleanly(proc, WAITS[verb][2], STOPPED_CODE.get(verb, 0))

@@ -12,12 +12,18 @@ graph (the first two bytes of an endpoint's GID, RTPS's vendor id: 01.0f Fast DD
 Cyclone DDS) and, where it is the other one, runs itself again on the runtime that speaks it
 (``WORM_RUNTIME=dds`` for a node on Cyclone DDS seen from rclpy on Fast DDS, ``rclpy`` the other
 way), saying so on stderr.
+
+A node is named fully qualified (``/worm/twin``) or relative to the root (``twin``), checked as a
+node name (``worm_cli.node_names``). Before calling, it waits for the node to be in the graph:
+without ``--timeout`` for the discovery wait only, so a node that is not running is "not found"
+within seconds, with the nodes there are, the closest names first.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import sys
 from typing import Any
@@ -25,6 +31,9 @@ from typing import Any
 import yaml
 
 from worm_cli.errors import WormError
+from worm_cli.graph_hints import closest_first, HINT_AFTER_S, WaitHint
+from worm_cli.graph_wait import wait_on_graph
+from worm_cli.node_names import absolute_node_name, graph_node_names
 
 
 __all__ = ['register']
@@ -49,8 +58,25 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument('value')
     p.set_defaults(func=_set)
     for p in verbs.choices.values():
-        p.add_argument('--timeout', type=float, default=10.0, help='seconds to wait for the node')
+        p.add_argument(
+            '--timeout', type=float, default=None,
+            help='seconds to wait for the node to appear, then for each answer (default: '
+                 f'the discovery wait, {DISCOVERY_S["dds"]:g} s on the built-in runtime and '
+                 f'{DISCOVERY_S["rclpy"]:g} s on rclpy, then "not found" with the nodes '
+                 f'there are; a node in the graph gets {SERVICE_TIMEOUT_S:g} s to answer)')
 
+
+#: How long a node that is running takes to show in the graph [s], by runtime: Cyclone DDS on
+#: loopback within a second; Fast DDS (rclpy's) showed a running node after up to 2.9 s (the
+#: wait of ``worm topic list``).
+DISCOVERY_S = {'dds': 2.0, 'rclpy': 3.0}
+#: How long a node in the graph has to offer its parameter services and answer [s].
+SERVICE_TIMEOUT_S = 10.0
+#: Longest sleep of the discovery wait on the built-in runtime, whose graph events do not
+#: include a node's announcement (``ros_discovery_info``), only its endpoints [s].
+_DISCOVERY_POLL_S = 0.25
+#: How many nodes a "not found" names at most.
+_NODES_SHOWN = 12
 
 #: RTPS vendor ids (the first two bytes of a GUID prefix) of the two vendors we meet.
 _FAST_DDS, _CYCLONE_DDS = b'\x01\x0f', b'\x01\x10'
@@ -58,6 +84,11 @@ _VENDOR_NAMES = {_FAST_DDS: 'Fast DDS', _CYCLONE_DDS: 'Cyclone DDS'}
 _VENDOR_OF_RMW = {'rmw_fastrtps_cpp': _FAST_DDS, 'rmw_cyclonedds_cpp': _CYCLONE_DDS}
 #: The runtime whose default middleware speaks each vendor's service layout.
 _RUNTIME_OF_VENDOR = {_FAST_DDS: 'rclpy', _CYCLONE_DDS: 'dds'}
+
+
+def _own_node_name() -> str:
+    """The name of our graph node: hidden (a leading ``_``), as ros2cli's own nodes are."""
+    return f'_worm_param_{os.getpid()}'
 
 
 class _OtherVendor(Exception):
@@ -71,26 +102,30 @@ class _OtherVendor(Exception):
 class _Remote:
     """Parameter-service clients of one remote node, on the active runtime."""
 
-    def __init__(self, node_name: str, timeout: float) -> None:
+    def __init__(self, node_name: str, timeout: float | None) -> None:
+        self._node = absolute_node_name(node_name)  # before any ROS: a usage error
         from worm_common import ros
-        from worm_dds.names import validate_full_topic_name
-        validate_full_topic_name(node_name)
         ros.init(args=[])
         self._ros = ros
-        self._node = node_name
+        #: The user's --timeout: the node's appearance, then each answer, waits this long.
         self._timeout = timeout
         self._clients: dict[str, Any] = {}
         self._local: Any = None
         self._graph: Any = None
         self._checked = False
+        self._seen = False
         if ros.BACKEND == 'rclpy':
             import rclpy
             self._local = rclpy.create_node(
-                f'worm_param_{os.getpid()}', start_parameter_services=False,
-                enable_rosout=False)
+                _own_node_name(), start_parameter_services=False, enable_rosout=False)
         else:
             from worm_dds.context import get_default_context
             self._context = get_default_context()
+
+    @property
+    def node(self) -> str:
+        """The fully qualified name of the node asked."""
+        return self._node
 
     def _client(self, service: str, srv_type: str) -> Any:
         client = self._clients.get(service)
@@ -129,34 +164,84 @@ class _Remote:
 
     def _graph_node(self) -> Any:
         if self._graph is None:
-            self._graph = self._ros.Node(f'worm_param_{os.getpid()}',
-                                         start_parameter_services=False)
+            self._graph = self._ros.Node(_own_node_name(), start_parameter_services=False)
         return self._graph
+
+    def _graph_view(self) -> Any:
+        """A node of ours to read the graph with."""
+        return self._local if self._ros.BACKEND == 'rclpy' else self._graph_node()
+
+    def _nodes(self) -> list[str]:
+        return graph_node_names(self._graph_view())
+
+    def _await_node(self, client: Any) -> None:
+        """
+        Return once the node is in the graph (or its service is there), else WormError.
+
+        Without --timeout the wait is the discovery wait: a node that is not in the graph by
+        then is not running, and the error names the nodes that are, the closest first.
+        """
+        if self._seen:
+            return
+
+        def present() -> bool:
+            return self._node in self._nodes()
+        wait = DISCOVERY_S[self._ros.BACKEND] if self._timeout is None else self._timeout
+        if not (client.service_is_ready() or present()):
+            print(f'waiting for node {self._node} (up to {wait:g} s)', file=sys.stderr,
+                  flush=True)
+            # The discovery wait ends in an error that names the nodes: no hint before it.
+            hint = WaitHint(f'node {self._node} is not in the graph yet', self._node, present,
+                            self._nodes, kind='nodes',
+                            after=HINT_AFTER_S if self._timeout is not None else math.inf)
+            # The built-in runtime wakes on the client's matching and on discovery, and
+            # looks every _DISCOVERY_POLL_S for the discovery wait: a node's announcement
+            # (ros_discovery_info) is no discovery event. rclpy polls (graph_wait).
+            entities = [e for e in (getattr(client, '_writer', None),
+                                    getattr(client, '_reader', None)) if e is not None]
+            if not wait_on_graph(self._ros, lambda: client.service_is_ready() or present(),
+                                 wait, node=self._graph_view(), entities=entities, hint=hint,
+                                 poll_s=_DISCOVERY_POLL_S, poll_for=DISCOVERY_S['dds']):
+                raise WormError(self._not_found(wait))
+        self._seen = True
+
+    def _not_found(self, waited: float) -> str:
+        nodes = closest_first(self._node, self._nodes())
+        if not nodes:
+            there = 'no node is in the graph'
+        else:
+            more = len(nodes) - _NODES_SHOWN
+            there = ('nodes in the graph, closest first: ' + ', '.join(nodes[:_NODES_SHOWN])
+                     + (f' and {more} more' if more > 0 else ''))
+        return f'node {self._node} not found (not in the graph after {waited:g} s); {there}'
 
     def call(self, service: str, srv_type: str, **fields: Any) -> Any:
         client = self._client(service, srv_type)
+        self._await_node(client)
+        timeout = SERVICE_TIMEOUT_S if self._timeout is None else self._timeout
         if not client.service_is_ready():
-            print(f'waiting for node {self._node} (up to {self._timeout:g} s)', file=sys.stderr)
-        if not client.wait_for_service(self._timeout):
+            print(f'waiting for the {service} service of node {self._node} (up to {timeout:g} '
+                  's)', file=sys.stderr, flush=True)
+        if not client.wait_for_service(timeout):
             if not self._ros.ok():  # SIGINT/SIGTERM while waiting: a requested stop
                 raise self._ros.ExternalShutdownException()
-            raise WormError(f'node {self._node} not found: no {service} service within '
-                            f'{self._timeout} s')
+            raise WormError(f'node {self._node} is in the graph but offers no {service} '
+                            f'service (waited {timeout:g} s)')
         if not self._checked:
             self._checked = True
             self._check_vendor(service)
         if self._ros.BACKEND != 'rclpy':
             try:
-                return client.call(timeout_sec=self._timeout, **fields)
+                return client.call(timeout_sec=timeout, **fields)
             except TimeoutError as err:
                 raise WormError(f'node {self._node}: no {service} reply within '
-                                f'{self._timeout} s') from err
+                                f'{timeout:g} s') from err
         future = client.call_async(client.srv_type.Request(**fields))
-        self._ros.spin_until_future_complete(self._local, future, timeout_sec=self._timeout)
+        self._ros.spin_until_future_complete(self._local, future, timeout_sec=timeout)
         if not future.done():
             if not self._ros.ok():
                 raise self._ros.ExternalShutdownException()
-            raise WormError(f'node {self._node}: no {service} reply within {self._timeout} s')
+            raise WormError(f'node {self._node}: no {service} reply within {timeout:g} s')
         return future.result()
 
     def value(self, msg: Any) -> tuple[int, Any]:
@@ -203,7 +288,7 @@ def _with_remote(args: argparse.Namespace, body: Any) -> int:
         hand_over = other
     finally:
         remote.close()
-    return _run_on(hand_over.runtime, hand_over.vendor, args.node)
+    return _run_on(hand_over.runtime, hand_over.vendor, remote.node)
 
 
 def _run_on(runtime: str, vendor: str, node: str) -> int:
@@ -263,7 +348,7 @@ def _dump(args: argparse.Namespace) -> int:
         names = list(r.call('list_parameters', 'ListParameters').result.names)
         values = r.call('get_parameters', 'GetParameters', names=names).values
         params = {n: r.value(v)[1] for n, v in zip(names, values, strict=True)}
-        print(yaml.safe_dump({args.node: {'ros__parameters': params}}, sort_keys=True), end='')
+        print(yaml.safe_dump({r.node: {'ros__parameters': params}}, sort_keys=True), end='')
         return 0
     return _with_remote(args, body)
 

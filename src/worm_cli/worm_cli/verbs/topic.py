@@ -1,8 +1,10 @@
 """
-``worm topic list | echo | pub | hz``: the ``ros2 topic`` subset, on whichever runtime is active.
+``worm topic list | info | echo | pub | hz``: the ``ros2 topic`` subset, on the active runtime.
 
 Works against our nodes and real ROS 2 nodes alike: topics and types come from DDS discovery (or
 rclpy's graph), and echo picks a QoS compatible with the topic's publishers as ros2cli does.
+A wait for a topic the graph does not have (echo, hz, pub --once) names the similar topics it
+has after a few seconds, once, on stderr, and goes on waiting (``worm_cli.graph_hints``).
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from typing import Any, Callable, Sequence
 import yaml
 
 from worm_cli.errors import WormError
+from worm_cli.graph_hints import similar_names, WaitHint
+from worm_cli.graph_wait import wait_on_graph
 from worm_common.errors import InterfaceError
 
 
@@ -39,6 +43,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                         f'{FASTDDS_DISCOVERY_S:g} on rclpy, whose Fast DDS took up to 2.9 s to '
                         'show a running node)')
     p.set_defaults(func=_list)
+    p = verbs.add_parser('info', help="a topic's type, publishers and subscriptions")
+    p.add_argument('topic')
+    p.add_argument('-v', '--verbose', action='store_true',
+                   help='each endpoint as ros2 topic info -v prints it (type hash, GID, QoS)')
+    p.add_argument('--wait', type=float, default=None,
+                   help='seconds to wait for discovery (as topic list)')
+    p.set_defaults(func=_info)
     p = verbs.add_parser('echo', help='print messages of a topic')
     p.add_argument('topic')
     p.add_argument('type', nargs='?', help='message type (default: learned from discovery)')
@@ -85,27 +96,37 @@ class _Session:
         while self.ros.ok() and (left := end - time.monotonic()) > 0:
             self.ros.spin_once(self.node, timeout_sec=left)
 
+    def discovery_wait(self, wait: float | None) -> float:
+        """``wait``, or the runtime's default discovery wait of ``topic list`` and ``info``."""
+        if wait is not None:
+            return wait
+        return 0.5 if self.ros.BACKEND == 'dds' else FASTDDS_DISCOVERY_S
+
+    def topic_names(self) -> list[str]:
+        """The topics in the graph."""
+        return [name for name, _types in self.node.get_topic_names_and_types()]
+
+    def hint(self, topic: str, kind: str = 'publisher') -> WaitHint:
+        """The hint of a wait for a ``kind`` ('publisher' or 'subscriber') of ``topic``."""
+        count = (self.node.count_publishers if kind == 'publisher'
+                 else self.node.count_subscribers)
+        return WaitHint(f'no {kind} of {topic} yet', topic, lambda: count(topic) > 0,
+                        self.topic_names)
+
     def wait_until(self, ready: Callable[[], bool], timeout: float | None,
-                   entities: Sequence[Any] = ()) -> bool:
+                   entities: Sequence[Any] = (), hint: WaitHint | None = None) -> bool:
         """
         Sleep until ``ready()`` (True), the timeout (False) or SIGINT/SIGTERM (raises).
 
         On the DDS backend the wait is event-driven (discovery and matching wake it); under
-        rclpy it spins the node in 0.1 s slices, as rclpy's own waits poll.
+        rclpy it spins the node in 0.1 s slices, as rclpy's own waits poll. A ``hint`` is
+        looked at with ``ready``, and the wait wakes when it is first due (``graph_wait``).
         """
-        if self.ros.BACKEND == 'dds':
-            done = self.node.context.wait_for(ready, timeout, entities)
-        else:
-            end = None if timeout is None else time.monotonic() + timeout
-            while not (done := ready()) and self.ros.ok():
-                if end is not None and time.monotonic() > end:
-                    break
-                self.ros.spin_once(self.node, timeout_sec=0.1)
-        if not done and not self.ros.ok():
-            raise self.ros.ExternalShutdownException()
-        return bool(done)
+        return wait_on_graph(self.ros, ready, timeout, node=self.node, entities=entities,
+                             hint=hint)
 
-    def wait_for_type(self, topic: str, timeout: float | None) -> str:
+    def wait_for_type(self, topic: str, timeout: float | None, hint: WaitHint) -> str:
+        """The type of ``topic``, once the graph has it (ros2cli's ``get_msg_class``)."""
         fq = self.node.resolve_topic_name(topic)
         found: list[str] = []
 
@@ -114,20 +135,88 @@ class _Session:
                          if name == fq and types)
             return bool(found)
         if not ready():
-            print(f'WARNING: topic [{fq}] does not appear to be published yet', file=sys.stderr)
-            if not self.wait_until(ready, timeout):
+            print(f'WARNING: topic [{fq}] does not appear to be published yet', file=sys.stderr,
+                  flush=True)
+            if not self.wait_until(ready, timeout, hint=hint):
                 raise WormError(f'topic {fq} has no publisher (waited {timeout} s)')
         return found[0]
 
 
 def _list(args: argparse.Namespace) -> int:
     with _Session() as s:
-        wait = args.wait
-        if wait is None:
-            wait = 0.5 if s.ros.BACKEND == 'dds' else FASTDDS_DISCOVERY_S
-        s.spin_for(wait)
+        s.spin_for(s.discovery_wait(args.wait))
         for name, types in s.node.get_topic_names_and_types():
             print(f'{name} [{", ".join(types)}]' if args.show_types else name)
+    return 0
+
+
+def _fq_node(info: Any) -> str:
+    """The fully qualified name of an endpoint's node (rmw's placeholder if not announced)."""
+    from worm_dds.names import fully_qualified_node_name
+    name, namespace = str(info.node_name), str(info.node_namespace)
+    if name.startswith('_NODE_NAME_UNKNOWN') or not namespace.startswith('/'):
+        return name
+    return fully_qualified_node_name(namespace, name)
+
+
+def endpoint_line(info: Any) -> str:
+    """
+    One endpoint (an rclpy TopicEndpointInfo) on one line: node, type, QoS.
+
+    For example ``/worm/talker [sensor_msgs/msg/JointState] RELIABLE, VOLATILE, KEEP_LAST (10)``.
+    """
+    qos = info.qos_profile
+    policies = [qos.reliability.name, qos.durability.name]
+    if qos.history.name == 'KEEP_LAST':
+        policies.append(f'KEEP_LAST ({qos.depth})')
+    elif qos.history.name != 'UNKNOWN':  # a remote endpoint's history is not on the wire
+        policies.append(qos.history.name)
+    return f'{_fq_node(info)} [{info.topic_type}] {", ".join(policies)}'
+
+
+def participants_note(infos: Sequence[Any], kind: str) -> str | None:
+    """
+    A note when one node name has endpoints in more than one participant (process), or None.
+
+    Two systems started in the same domain (two launches, a robot and its twin) both publish
+    under the same node names: the GIDs' participant prefixes (12 bytes) tell them apart.
+    """
+    by_node: dict[str, set[bytes]] = {}
+    for info in infos:
+        by_node.setdefault(_fq_node(info), set()).add(bytes(info.endpoint_gid[:12]))
+    twice = sorted(node for node, prefixes in by_node.items() if len(prefixes) > 1)
+    if not twice:
+        return None
+    counts = ', '.join(f'{node} in {len(by_node[node])}' for node in twice)
+    return (f'note: {kind} of the same node name in more than one participant ({counts}): '
+            'more than one system runs in this domain?')
+
+
+def _info(args: argparse.Namespace) -> int:
+    """``ros2 topic info [-v]``, each endpoint on a line of its own without ``-v``."""
+    with _Session() as s:
+        topic = s.node.resolve_topic_name(args.topic)
+        s.spin_for(s.discovery_wait(args.wait))
+        names_and_types = dict(s.node.get_topic_names_and_types())
+        if topic not in names_and_types:
+            similar = similar_names(topic, names_and_types)
+            hint = f'; similar topics: {", ".join(similar)}' if similar else ''
+            raise WormError(f"Unknown topic '{topic}'{hint}")
+        types = names_and_types[topic]
+        end = '\n\n' if args.verbose else '\n'
+        print(f'Type: {types[0] if len(types) == 1 else types}', end=end)
+        for label, kind, infos in (
+                ('Publisher', 'publishers', s.node.get_publishers_info_by_topic(topic)),
+                ('Subscription', 'subscriptions',
+                 s.node.get_subscriptions_info_by_topic(topic))):
+            print(f'{label} count: {len(infos)}', end=end)
+            for info in infos:
+                if args.verbose:
+                    print(info, end=end)
+                else:
+                    print(f'  {endpoint_line(info)}')
+            if (note := participants_note(infos, kind)) is not None:
+                print(note, end=end)
     return 0
 
 
@@ -151,7 +240,8 @@ def _echo(args: argparse.Namespace) -> int:
     from worm_dds.msgdict import to_dict
     with _Session() as s:
         topic = s.node.resolve_topic_name(args.topic)
-        type_name = args.type or s.wait_for_type(topic, args.timeout)
+        hint = s.hint(topic)  # of the wait for the type, then of the wait for messages
+        type_name = args.type or s.wait_for_type(topic, args.timeout, hint)
         cls = messages.get(type_name)
         received: list[Any] = []
 
@@ -170,6 +260,8 @@ def _echo(args: argparse.Namespace) -> int:
             if end is not None and time.monotonic() > end:
                 print(f'no message on {topic} in {args.timeout} s', file=sys.stderr)
                 return 1
+            if not received:
+                hint.poll()
             s.ros.spin_once(s.node, timeout_sec=0.5)
     return 0
 
@@ -205,7 +297,8 @@ def _pub(args: argparse.Namespace) -> int:
             print('Waiting for at least 1 matching subscription(s)...', flush=True)
             writer = getattr(pub, '_writer', None)  # the DDS backend: its matching wakes us
             s.wait_until(lambda: pub.get_subscription_count() > 0, args.max_wait_time_secs,
-                         () if writer is None else (writer,))
+                         () if writer is None else (writer,),
+                         hint=s.hint(pub.topic_name, 'subscriber'))
         count = 0
         print(f'publisher: beginning loop on {pub.topic_name}', flush=True)
         while ros.ok():
@@ -223,7 +316,8 @@ def _hz(args: argparse.Namespace) -> int:
     with _Session() as s:
         topic = s.node.resolve_topic_name(args.topic)
         from worm_common import messages
-        cls = messages.get(s.wait_for_type(topic, None))
+        hint = s.hint(topic)
+        cls = messages.get(s.wait_for_type(topic, None, hint))
         stamps: list[float] = []
         s.node.create_subscription(cls, topic, lambda _m: stamps.append(time.monotonic()),
                                    _echo_qos(s, topic), raw=True)
@@ -233,6 +327,8 @@ def _hz(args: argparse.Namespace) -> int:
             window = stamps[-args.window:]
             if len(window) < 2:
                 print('no new messages', flush=True)
+                if not stamps:
+                    hint.poll()
                 continue
             gaps = [b - a for a, b in zip(window, window[1:], strict=False)]
             mean = sum(gaps) / len(gaps)

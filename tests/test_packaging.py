@@ -20,7 +20,8 @@ def test_worm_dds_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> Non
     wheel = next(tmp_path.glob('worm_dds-*.whl'))
     names = zipfile.ZipFile(wheel).namelist()
     msgs = sorted(Path(n).name for n in names if n.startswith('worm_dds/interfaces/'))
-    expected = sorted(p.name for p in (ROOT / 'src' / 'worm_msgs' / 'msg').glob('*.msg'))
+    expected = sorted(p.name for kind in ('msg', 'action')
+                      for p in (ROOT / 'src' / 'worm_msgs' / kind).glob(f'*.{kind}'))
     assert msgs == expected
 
 

@@ -34,6 +34,7 @@ setup(
             'launch = worm_cli.verbs.launch:register',
             'param = worm_cli.verbs.param:register',
             'doctor = worm_cli.verbs.doctor:register',
+            'action = worm_cli.verbs.action:register',
         ],
     },
 )

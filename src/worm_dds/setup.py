@@ -19,15 +19,16 @@ msg_source = os.path.join(here, '..', 'worm_msgs', 'msg')
 
 
 class BuildWithInterfaces(build_py):
-    """build_py that also copies the worm_msgs .msg files into the built package."""
+    """build_py that also copies the worm_msgs .msg and .action files into the built package."""
 
     def run(self) -> None:
         """Build the package, then add the interface definitions."""
         super().run()
-        target = os.path.join(self.build_lib, package_name, 'interfaces', 'worm_msgs', 'msg')
-        os.makedirs(target, exist_ok=True)
-        for path in sorted(glob(os.path.join(msg_source, '*.msg'))):
-            shutil.copy(path, target)
+        for kind in ('msg', 'action'):
+            target = os.path.join(self.build_lib, package_name, 'interfaces', 'worm_msgs', kind)
+            os.makedirs(target, exist_ok=True)
+            for path in sorted(glob(os.path.join(msg_source, '..', kind, f'*.{kind}'))):
+                shutil.copy(path, target)
 
 
 setup(

@@ -33,7 +33,8 @@ from worm_common.errors import RuntimeBackendError
 
 
 __all__ = [
-    'BACKEND', 'PARAMETER_REFUSALS', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy',
+    'ActionClient', 'ActionServer', 'BACKEND', 'CancelResponse', 'GoalResponse',
+    'PARAMETER_REFUSALS', 'Clock', 'ClockType', 'Duration', 'DurabilityPolicy',
     'ExternalShutdownException',
     'FloatingPointRange', 'GraphWaiter', 'HistoryPolicy', 'IntegerRange', 'Node', 'Parameter',
     'ParameterDescriptor', 'ParameterType', 'QoSProfile', 'ReliabilityPolicy',
@@ -159,6 +160,7 @@ GraphWaiter: Any
 # mypy reads the DDS backend's branch: it has rclpy's API, typed (rclpy ships no stubs).
 if TYPE_CHECKING or BACKEND != 'rclpy':
     from worm_dds import waiting as _waiting
+    from worm_dds.action import ActionClient, ActionServer, CancelResponse, GoalResponse
     from worm_dds.executor import ExternalShutdownException, SingleThreadedExecutor
     from worm_dds.node import Node
     from worm_dds.parameter import (
@@ -208,6 +210,7 @@ else:
         SetParametersResult,
     )
     from rclpy import ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
+    from rclpy.action import ActionClient, ActionServer, CancelResponse, GoalResponse
     from rclpy.clock import Clock, ClockType
     from rclpy.duration import Duration
     from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException

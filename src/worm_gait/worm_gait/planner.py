@@ -198,6 +198,24 @@ class GaitPlanner:
                           f'{gait.stop_distance:.4g} m')
         return ''
 
+    def check(self, request: GaitRequest) -> str:
+        """Why a START of ``request`` would be refused now, or '' (nothing changes)."""
+        gait = self._validate(request)
+        return gait if isinstance(gait, str) else ''
+
+    @property
+    def queued(self) -> bool:
+        """True while a START waits for the next home pose to replace the running gait."""
+        return self._pending is not None
+
+    def cycle_fraction(self) -> float:
+        """How far through the current gait cycle the motion is, 0..1 (0 outside a cycle)."""
+        m, gait = self._motion, self._gait
+        if m is None or gait is None or m.kind is not _Kind.GAIT or self._state is S.IDLE:
+            return 0.0
+        phases = len(gait.trajectory.segments)
+        return (m.index + min(m.elapsed / m.segment.duration, 1.0)) / phases
+
     def _refuse(self, reason: str) -> CommandResult:
         self._reason = reason
         return CommandResult(False, self._state, reason)

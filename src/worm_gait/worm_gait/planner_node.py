@@ -1,6 +1,8 @@
 """
 The gait planner node: ``gait/command`` and ``range`` in; ``joint_setpoints``, ``gait/status`` out.
 
+It also serves the action ``walk`` (worm_msgs/action/Walk, :mod:`worm_gait.walk_server`).
+
 Wiring only: parameters (:mod:`worm_gait.planner_params`) → config
 (:class:`~worm_gait.config.PlannerConfig`) → the core :class:`~worm_gait.planner.GaitPlanner`,
 stepped by node-clock differences (so ``use_sim_time`` works) → messages
@@ -22,9 +24,10 @@ from worm_gait.clock import clock_step
 from worm_gait.config import PlannerConfig
 from worm_gait.errors import GaitError
 from worm_gait.health import planner_health
-from worm_gait.planner import GaitRequest, PlannerStatus, Setpoint
+from worm_gait.planner import Action, CommandResult, GaitRequest, PlannerStatus, Setpoint
 from worm_gait.planner_messages import command_line, request_of, setpoint_msg, status_msg
 from worm_gait.planner_params import config_from, make_planner, PARAMETERS, rebuilds, reconfigure
+from worm_gait.walk_server import WalkServer
 
 
 __all__ = ['PlannerNode', 'main']
@@ -52,6 +55,7 @@ class PlannerNode(ros.Node):
         self._status_timer = self.create_timer(1.0 / self._config.status_rate,
                                                self._publish_status)
         self._diagnostics = Diagnostics(self, self._health)
+        self._walk = WalkServer(self, lambda: self._planner, lambda: self._config, self._apply)
         on_change(self, PARAMETERS, self._reconfigure)
         c = self._config
         self.get_logger().info(f'planner up: {c.rate:g} Hz, {c.trajectory}, joints '
@@ -68,9 +72,12 @@ class PlannerNode(ros.Node):
     # --- inputs ---------------------------------------------------------------------------
 
     def _on_command(self, msg: Any) -> None:
-        self._apply(request_of(msg), 'gait/command')
+        request = request_of(msg)
+        result = self._apply(request, 'gait/command')
+        if result.accepted and request.action in (Action.START, Action.STOP):
+            self._walk.supersede(f'gait/command {Action(request.action).name}')
 
-    def _apply(self, request: GaitRequest, source: str) -> None:
+    def _apply(self, request: GaitRequest, source: str) -> CommandResult:
         self._advance()     # a new motion starts now, not at the last tick
         result = self._planner.command(request)
         line = command_line(source, request, result)
@@ -79,6 +86,7 @@ class PlannerNode(ros.Node):
         else:
             self.get_logger().warning(line)
         self._publish_status()
+        return result
 
     def _on_range(self, msg: Any) -> None:
         reason = self._planner.update_range(float(msg.range))
@@ -122,6 +130,7 @@ class PlannerNode(ros.Node):
             self.get_logger().error(self._error, throttle_duration_sec=2.0)
             return
         self._setpoint_pub.publish(setpoint_msg(setpoint, self._last_ns))
+        self._walk.update()
         if self._planner.status().milestone() != self._sent:
             self._publish_status()
 
@@ -129,6 +138,7 @@ class PlannerNode(ros.Node):
         status = self._planner.status()
         self._status_pub.publish(status_msg(status, self._now_ns()))
         self._sent = status.milestone()
+        self._walk.publish_feedback()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -73,6 +73,33 @@ def test_all_records_every_discovered_topic(tmp_path):
     assert topics_in(tmp_path / 'bag') == {'/worm/range': 0, '/clock': 1}
 
 
+def test_a_topic_the_bag_cannot_take_is_said_once_and_the_rest_is_recorded(tmp_path):
+    """An action's feedback (``pkg/action/...``) crashed the recorder of a walking robot."""
+    feedback = DiscoveredTopic('/worm/walk/_action/feedback',
+                               'worm_msgs/action/Walk_FeedbackMessage')
+    stop = threading.Event()
+
+    class Twice(ScriptedSource):
+        looks = 0
+
+        def topics(self):
+            self.looks += 1
+            if self.looks == 2:
+                stop.set()      # two looks at the graph, then the recording ends
+            return super().topics()
+    src = Twice()
+    src.visible = [feedback, RANGE]
+    out = io.StringIO()
+    with BagRecorder(tmp_path / 'bag') as rec:
+        session = RecordSession(rec, src, record_all=True)
+        run_record(session, stop, discovery_period=0.01, progress=out)
+    assert src.looks == 2
+    said = [line for line in out.getvalue().splitlines() if line.startswith('not recording')]
+    assert len(said) == 1 and '/worm/walk/_action/feedback' in said[0], out.getvalue()
+    assert 'action or service' in said[0]
+    assert topics_in(tmp_path / 'bag') == {'/worm/range': 0}
+
+
 def test_a_session_needs_topics_or_all(tmp_path):
     with BagRecorder(tmp_path / 'bag') as rec:
         with pytest.raises(BagTopicError, match='name at least one topic or choose --all'):

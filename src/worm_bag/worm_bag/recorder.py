@@ -140,6 +140,9 @@ class BagRecorder:
                         f'topic {name} is recorded as {known.msgtype}, not {msgtype}')
                 return
             store = typestore()
+            if '/msg/' not in msgtype:   # an action's feedback, a service's request...
+                raise BagTopicError(f'topic {name}: {msgtype} is part of an action or service; '
+                                    'the bag records message types (pkg/msg/Name) only')
             if msgdef is None and msgtype not in store.fielddefs:
                 raise BagTopicError(f'topic {name}: type {msgtype} is not in the type store '
                                     '(Jazzy + worm_msgs) and no definition was given')
@@ -147,8 +150,8 @@ class BagRecorder:
                 conn = self._w.add_connection(
                     name, msgtype, typestore=store, msgdef=msgdef, rihs01=type_hash,
                     offered_qos_profiles=[q.to_rosbags() for q in offered_qos])
-            except WriterError as err:
-                raise BagTopicError(f'topic {name}: {err}') from err
+            except (WriterError, KeyError, AssertionError) as err:  # rosbags' refusals
+                raise BagTopicError(f'topic {name}: {err or type(err).__name__}') from err
             self._topics[name] = conn
 
     def write(self, topic: str, data: bytes | memoryview, receive_time_ns: int) -> None:

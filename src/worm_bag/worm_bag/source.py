@@ -70,6 +70,8 @@ class RecordSession:
     #: most, after its publisher was discovered.
     start_delay: dict[str, float] = field(default_factory=dict)
     clock: Callable[[], float] = time.monotonic
+    #: Topics that cannot be recorded, with why (said once; the recording goes on without).
+    refused: dict[str, str] = field(default_factory=dict)
     _subscribed: set[str] = field(default_factory=set)
     _unseen_since: dict[str, float] = field(default_factory=dict)
     _last_look: float | None = None
@@ -83,12 +85,16 @@ class RecordSession:
         new = []
         looked, self._last_look = self._last_look, self.clock()
         for topic in self.source.topics():
-            if topic.name in self._subscribed:
+            if topic.name in self._subscribed or topic.name in self.refused:
                 continue
             if not (self.record_all or topic.name in self.names):
                 continue
-            self.recorder.add_topic(topic.name, topic.type_name, topic.offered_qos,
-                                    msgdef=topic.msgdef, type_hash=topic.type_hash)
+            try:
+                self.recorder.add_topic(topic.name, topic.type_name, topic.offered_qos,
+                                        msgdef=topic.msgdef, type_hash=topic.type_hash)
+            except BagTopicError as err:   # one topic the bag cannot take: the rest go on
+                self.refused[topic.name] = str(err)
+                continue
             self._unseen_since[topic.name] = self._last_look if looked is None else looked
             self.source.subscribe(topic, self._on_message)
             self._subscribed.add(topic.name)
@@ -127,8 +133,11 @@ def run_record(session: RecordSession, stop: threading.Event, *,
     changed = True
     try:
         while not stop.is_set() and not session.errors:
+            refused = len(session.refused)
             for topic in session.poll() if changed else ():
                 _say(progress, f'recording {topic.name} [{topic.type_name}]')
+            for why in list(session.refused.values())[refused:]:
+                _say(progress, f'not recording {why}')
             recorder.flush_if_due()
             if progress is not None and clock() - last_progress >= progress_period:
                 last_progress = clock()

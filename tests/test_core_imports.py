@@ -38,7 +38,7 @@ sys.meta_path.insert(0, Block())
 
 
 #: Node glue beside the cores: node files, their message/parameter glue, CLI verbs.
-GLUE_SUFFIXES = ('_node', '_msgs', '_messages', '_params', '_main', 'entry_points')
+GLUE_SUFFIXES = ('_node', '_msgs', '_messages', '_params', '_main', '_server', 'entry_points')
 #: Packages whose cores build on worm_description alone.
 LAYERED = ('worm_gait', 'worm_control', 'worm_sim', 'worm_driver')
 
@@ -54,7 +54,7 @@ def _core_modules(packages: tuple[str, ...] | None = None) -> list[str]:
         for path in sorted(package.rglob('*.py')):
             rel = path.relative_to(pkg_dir).with_suffix('')
             module = '.'.join(rel.parts).removesuffix('.__init__')
-            if path.name.endswith('_node.py') or module.startswith(RUNTIME):
+            if path.name.endswith(('_node.py', '_server.py')) or module.startswith(RUNTIME):
                 continue
             names.append(module)
     return names

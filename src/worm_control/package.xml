@@ -10,6 +10,7 @@
   <depend>worm_description</depend>
   <!-- the node and its `worm` verb only; the cores need worm_description alone -->
   <exec_depend>worm_common</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>worm_gait</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

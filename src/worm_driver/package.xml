@@ -10,6 +10,7 @@
   <depend>worm_description</depend>
   <!-- the node and its `worm` verb only; the cores need worm_description alone -->
   <exec_depend>worm_common</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-serial</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -37,6 +37,10 @@ CLASSES = {
     'KeyValue': 'diagnostic_msgs/msg/KeyValue',
     'Clock': 'rosgraph_msgs/msg/Clock',
     'String': 'std_msgs/msg/String',
+    'JointTrajectory': 'trajectory_msgs/msg/JointTrajectory',
+    'JointTrajectoryPoint': 'trajectory_msgs/msg/JointTrajectoryPoint',
+    'SetBool': 'std_srvs/srv/SetBool',
+    'Trigger': 'std_srvs/srv/Trigger',
     'ControlComponent': 'worm_msgs/msg/ControlComponent',
     'ControllerState': 'worm_msgs/msg/ControllerState',
     'GaitCommand': 'worm_msgs/msg/GaitCommand',
@@ -48,13 +52,17 @@ CLASSES = {
 
 
 def get(type_name: str) -> Any:
-    """The message class of ``pkg/msg/Name`` (or ``pkg/Name``) on the active backend."""
+    """
+    The message class of ``pkg/msg/Name`` (or ``pkg/Name``) on the active backend.
+
+    A service type ``pkg/srv/Name`` gives its class with ``Request`` and ``Response``.
+    """
     name = normalize_type_name(type_name)
     if ros.BACKEND == 'rclpy':
         pkg, kind, base = name.split('/')
         return getattr(importlib.import_module(f'{pkg}.{kind}'), base)
-    from worm_dds.typesupport import message_class
-    return message_class(name)
+    from worm_dds.typesupport import message_class, service_class
+    return service_class(name) if name.split('/')[1] == 'srv' else message_class(name)
 
 
 def diagnostic_level(level: int) -> Any:

@@ -46,4 +46,5 @@ def test_health_reports_law_mode_rate_and_refusals() -> None:
     assert (health.name, health.level, health.message, health.hardware_id) == (
         'joint control', Level.WARN, 'waiting: x', '/worm/controller')
     assert health.values == (('law', 'pid'), ('mode', 'torque'), ('rate [Hz]', '100'),
-                             ('refused setpoints', '3'), ('refused states', '0'))
+                             ('refused setpoints', '3'), ('refused states', '0'),
+                             ('refused trajectories', '0'), ('trajectory', 'none'))

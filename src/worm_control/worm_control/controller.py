@@ -23,6 +23,7 @@ import numpy as np
 from worm_control.config import ControllerConfig
 from worm_control.dynamics import ChainParameters, JointModel
 from worm_control.errors import ConfigError, InputError
+from worm_control.joint_trajectory import JointTrajectory, plan_trajectory, TrajectoryPoint
 from worm_control.laws import FPID, Law, LawInput, PD, PID, SMC
 from worm_description.robot import default_robot, RobotParameters
 
@@ -151,6 +152,8 @@ class Controller:
         self._measured = _Signal(self.config.n)
         self._last: np.ndarray | None = None
         self._last_time: float | None = None
+        self._trajectory: JointTrajectory | None = None
+        self._pending: JointTrajectory | None = None
         self.law.reset()
 
     def observe_clock(self, now: float) -> str | None:
@@ -176,11 +179,13 @@ class Controller:
         kept unless the joint names change.
         """
         law = self._build(config)
-        kept = (self._setpoint, self._measured, self._last, self._last_time)
+        kept = (self._setpoint, self._measured, self._last, self._last_time, self._trajectory,
+                self._pending)
         same_joints = config.joint_names == self.config.joint_names
         self._apply(config, law)
         if same_joints:
-            self._setpoint, self._measured, self._last, self._last_time = kept
+            (self._setpoint, self._measured, self._last, self._last_time, self._trajectory,
+             self._pending) = kept
 
     def _parse(self, kind: str, names: Sequence[str], positions: Sequence[float],
                velocities: Sequence[float], stamp: float) -> tuple[list[int], np.ndarray,
@@ -211,9 +216,66 @@ class Controller:
                      velocities: Sequence[float] = (), stamp: float = 0.0) -> None:
         """Desired positions [rad] (and velocities [rad/s], default 0) of some or all joints."""
         idx, pos, vel = self._parse('setpoint', names, positions, velocities, stamp)
-        self._setpoint.position[idx] = pos
-        self._setpoint.velocity[idx] = 0.0 if vel is None else vel
+        owned = set() if self._trajectory is None else {
+            self._index[n] for n in self._trajectory.names}
+        keep = [k for k, i in enumerate(idx) if i not in owned]  # a trajectory runs them
+        idx = [idx[k] for k in keep]
+        self._setpoint.position[idx] = pos[keep]
+        self._setpoint.velocity[idx] = 0.0 if vel is None else vel[keep]
         self._setpoint.stamp[idx] = stamp
+
+    def set_trajectory(self, names: Sequence[str], points: Sequence[TrajectoryPoint],
+                       start: float, now: float) -> JointTrajectory:
+        """
+        Follow a joint trajectory from ``start`` [s]; TrajectoryError if it is refused.
+
+        It replaces the running one from its start (a later start: the present setpoints run
+        until then). While it runs it supplies the setpoints of its joints, and joint setpoints
+        for them are not taken; after its last point that point stays the setpoint until the
+        next setpoint of the joint.
+        """
+        current = self.setpoint_at(names, now)
+        trajectory = plan_trajectory(self.config.joint_names, self.config.joint_limits, names,
+                                     points, start, now, current)
+        self._pending = trajectory
+        self._advance(now)
+        return trajectory
+
+    def setpoint_at(self, names: Sequence[str], when: float) -> np.ndarray:
+        """The setpoint of ``names`` at ``when`` (a running trajectory's), NaN where none."""
+        values = _at(self._setpoint, when)
+        if self._trajectory is not None:
+            sample = self._trajectory.sample(when)
+            if sample is not None:
+                values[[self._index[n] for n in sample.names]] = sample.positions
+        return np.array([values[self._index[n]] if n in self._index else np.nan
+                         for n in names])
+
+    @property
+    def trajectory(self) -> JointTrajectory | None:
+        """The trajectory that supplies setpoints now, if any (till its last point)."""
+        return self._trajectory
+
+    @property
+    def pending_trajectory(self) -> JointTrajectory | None:
+        """A trajectory accepted with a later start, if any."""
+        return self._pending
+
+    def _advance(self, now: float) -> None:
+        """Start a pending trajectory that is due; write the running one's setpoint at now."""
+        if self._pending is not None and now >= self._pending.start:
+            self._trajectory, self._pending = self._pending, None
+        if self._trajectory is None:
+            return
+        sample = self._trajectory.sample(now)
+        if sample is None:
+            return
+        idx = [self._index[n] for n in sample.names]
+        self._setpoint.position[idx] = sample.positions
+        self._setpoint.velocity[idx] = sample.velocities
+        self._setpoint.stamp[idx] = now
+        if sample.done:
+            self._trajectory = None
 
     def set_measurement(self, names: Sequence[str], positions: Sequence[float],
                         velocities: Sequence[float] = (), stamp: float = 0.0) -> None:
@@ -246,6 +308,7 @@ class Controller:
         """One control step at time ``now`` [s]."""
         if not (isinstance(now, (int, float)) and math.isfinite(now)):
             raise InputError(f'update: now {now!r} is not a finite time')
+        self._advance(now)
         names = self.config.joint_names
         for kind, sig in (('setpoint', self._setpoint), ('measurement', self._measured)):
             if sig.missing():

@@ -12,11 +12,12 @@ from typing import Any
 
 import numpy as np
 
-from worm_common.stamps import stamp_header
+from worm_common.stamps import stamp_header, stamp_ns
 from worm_control.controller import ControlOutput
+from worm_control.joint_trajectory import TrajectoryPoint
 
 
-__all__ = ['command_msg', 'state_msg']
+__all__ = ['command_msg', 'state_msg', 'trajectory_from_msg']
 
 
 def _m() -> Any:
@@ -53,3 +54,12 @@ def state_msg(out: ControlOutput, ns: int) -> Any:
     msg.components = [m.ControlComponent(name=k, values=_floats(v))
                       for k, v in out.components.items()]
     return stamp_header(msg, ns)
+
+
+def trajectory_from_msg(msg: Any) -> tuple[list[str], list[TrajectoryPoint], int]:
+    """trajectory_msgs/JointTrajectory as joint names, points and its stamp [ns] (0: now)."""
+    points = [TrajectoryPoint(p.time_from_start.sec + p.time_from_start.nanosec * 1e-9,
+                              [float(v) for v in p.positions],
+                              [float(v) for v in p.velocities],
+                              [float(v) for v in p.accelerations]) for p in msg.points]
+    return list(msg.joint_names), points, stamp_ns(msg.header.stamp)

@@ -5,12 +5,13 @@ A thin layer over ``worm_control.controller.Controller``: parameters (``controll
 config (``ControllerConfig``) → the controller, messages → ``set_setpoint`` / ``set_measurement``
 (at their header stamps, or the receive time: ``controller.trusted_stamp``), a timer at ``rate``
 → ``update(now)`` with ``dt`` from node-clock differences → messages (``controller_messages``).
-Publishes ``joint_commands`` (positions in servo mode, efforts in torque mode, robot joint
-order), ``controller/state`` (worm_msgs/ControllerState) and its health on ``/diagnostics``
-(``worm_control.health``). Nothing is published on ``joint_commands`` until every joint has a
-setpoint and a measurement; a stale measurement holds the last command (``stale`` in
-``controller/state``). Bad messages and bad parameter updates are refused with the reason; the
-node keeps its previous state.
+``joint_trajectory`` (trajectory_msgs/JointTrajectory) → ``set_trajectory``: while it runs it
+supplies the setpoints of its joints (docs/interfaces.md). Publishes ``joint_commands``
+(positions in servo mode, efforts in torque mode, robot joint order), ``controller/state``
+(worm_msgs/ControllerState) and its health on ``/diagnostics`` (``worm_control.health``).
+Nothing is published on ``joint_commands`` until every joint has a setpoint and a measurement;
+a stale measurement holds the last command. Bad messages and bad parameter updates are refused
+with the reason; the node keeps its previous state.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from worm_common.stamps import stamp_ns
 from worm_control import health
 from worm_control.config import ControllerConfig
 from worm_control.controller import trusted_stamp
-from worm_control.controller_messages import command_msg, state_msg
+from worm_control.controller_messages import command_msg, state_msg, trajectory_from_msg
 from worm_control.controller_params import config_from, make_controller, PARAMETERS, reconfigure
 from worm_control.errors import ControlError, InputError
 from worm_description.health import Health
@@ -47,7 +48,7 @@ class ControllerNode(ros.Node):
         config = declare(self, PARAMETERS, config_from, 'controller parameters')
         self._controller = make_controller(config)
         self._refusals = {topic: RefusalLog(prefix=f'refused a {topic} message: ')
-                          for topic in ('joint_setpoints', 'joint_states')}
+                          for topic in ('joint_setpoints', 'joint_states', 'joint_trajectory')}
         self._status = health.STARTING
         self._waiting_said = False
         self._commands = self.create_publisher(messages.JointState, 'joint_commands', 10)
@@ -55,6 +56,7 @@ class ControllerNode(ros.Node):
         self._diagnostics = Diagnostics(self, self._health)
         self.create_subscription(messages.JointState, 'joint_setpoints', self._on_setpoint, 10)
         self.create_subscription(messages.JointState, 'joint_states', self._on_measurement, 10)
+        self.create_subscription(messages.JointTrajectory, 'joint_trajectory', self._on_plan, 10)
         self._timer = self.create_timer(self.config.period, self._tick)
         on_change(self, PARAMETERS, self._reconfigure)
         c = self.config
@@ -72,6 +74,19 @@ class ControllerNode(ros.Node):
 
     def _on_measurement(self, msg: Any) -> None:
         self._accept('joint_states', msg, self._controller.set_measurement)
+
+    def _on_plan(self, msg: Any) -> None:
+        names, points, stamped = trajectory_from_msg(msg)
+        now = self._seconds(self.get_clock().now().nanoseconds)
+        start = self._seconds(stamped) if stamped else now        # stamp 0: start now
+        try:
+            plan = self._controller.set_trajectory(names, points, start, now)
+        except InputError as err:
+            self._refusals['joint_trajectory'].warn(self.get_logger(), str(err))
+            return
+        self.get_logger().info(f'joint_trajectory: {len(points)} point(s) for '
+                               f'{", ".join(plan.names)} from {plan.start - now:+.3f} s to '
+                               f'{plan.end - now:+.3f} s')
 
     def _seconds(self, ns: int) -> float:
         """Node-clock nanoseconds as the core's seconds: since the node started (exact dt).
@@ -123,9 +138,11 @@ class ControllerNode(ros.Node):
         self._state.publish(state_msg(out, ns))
 
     def _health(self) -> Sequence[Health]:
-        setpoints, states = (self._refusals[t].count for t in ('joint_setpoints', 'joint_states'))
-        return [health.control_health(self._status, self.config, setpoints, states,
-                                      self.get_fully_qualified_name())]
+        setpoints, states, trajectories = (self._refusals[t].count for t in self._refusals)
+        c, now = self._controller, self._seconds(self.get_clock().now().nanoseconds)
+        return [health.control_health(
+            self._status, self.config, setpoints, states, self.get_fully_qualified_name(),
+            trajectories, health.trajectory_state(c.trajectory, c.pending_trajectory, now))]
 
 
 def main(args: list[str] | None = None) -> int:

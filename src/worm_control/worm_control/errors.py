@@ -3,7 +3,7 @@
 from worm_description.errors import WormError
 
 
-__all__ = ['ConfigError', 'ControlError', 'InputError', 'ModelError']
+__all__ = ['ConfigError', 'ControlError', 'InputError', 'ModelError', 'TrajectoryError']
 
 
 class ControlError(WormError):
@@ -20,3 +20,7 @@ class ConfigError(ControlError, ValueError):
 
 class InputError(ControlError, ValueError):
     """A setpoint or measurement is refused (NaN, unknown joint, mismatched lengths, ...)."""
+
+
+class TrajectoryError(InputError):
+    """A joint trajectory is refused (bad joints, times or values); the message names it."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+import dataclasses
 from typing import Any
 
 from worm_dds.context import Context, get_default_context
@@ -21,9 +22,10 @@ from worm_dds.paramfile import parameter_overrides
 from worm_dds.params import ParameterStore
 from worm_dds.qos import as_profile, QoSProfile
 from worm_dds.rosargs import parse_ros_args, RosArgs
+from worm_dds.service import Service
 from worm_dds.time import Clock, ROSClock
 from worm_dds.time_source import TimeSource
-from worm_dds.typesupport import message_class
+from worm_dds.typesupport import message_class, ros_type_name
 
 
 __all__ = ['Node']
@@ -150,7 +152,7 @@ class Node(ParameterStore):
 
     @property
     def services(self) -> Iterator[Any]:
-        """The node's services (its parameter services)."""
+        """The node's services (its parameter services and those it created)."""
         yield from self._services
 
     @property
@@ -192,6 +194,40 @@ class Node(ParameterStore):
         self._timers.append(timer)
         self._wake()
         return timer
+
+    def create_service(self, srv_type: Any, srv_name: str,
+                       callback: Callable[[Any, Any], Any], *, qos_profile: Any = None,
+                       callback_group: Any = None) -> Service:
+        """Answer ``srv_type`` requests on ``srv_name`` (resolved as a topic) in the executor.
+
+        ``callback(request, response)`` returns the response, as in rclpy (a new Response too).
+        """
+        def handler(request: Any, response: Any) -> Any:
+            result = callback(request, response)
+            if result is not response:
+                for f in dataclasses.fields(srv_type.Response):
+                    setattr(response, f.name, getattr(result, f.name))
+            return response
+        service = Service(self._context, ros_type_name(srv_type),
+                          self.resolve_topic_name(srv_name), handler)
+        self._services.append(service)
+        self._entry.readers.append(service.guid)
+        self._entry.writers.append(service.writer_guid)
+        self._graph_changed()
+        return service
+
+    def destroy_service(self, service: Service) -> bool:
+        """Stop answering a service of this node."""
+        if service not in self._services:
+            return False
+        self._services.remove(service)
+        for guids, guid in ((self._entry.readers, service.guid),
+                            (self._entry.writers, service.writer_guid)):
+            if guid in guids:
+                guids.remove(guid)
+        service.destroy()
+        self._graph_changed()
+        return True
 
     def destroy_publisher(self, publisher: Publisher) -> bool:
         """Destroy a publisher of this node."""

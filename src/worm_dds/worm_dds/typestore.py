@@ -18,10 +18,11 @@ from rosbags.typesys import get_typestore as _rosbags_typestore
 from rosbags.typesys.store import Typestore
 
 from worm_common.type_names import normalize_type_name
+from worm_dds.action_types import action_definitions, action_files
 from worm_dds.errors import InterfaceError
 
 
-__all__ = ['WORM_MSGS', 'msg_dir', 'typestore', 'dds_type_name']
+__all__ = ['SERVICES', 'WORM_MSGS', 'msg_dir', 'typestore', 'dds_type_name']
 
 #: The messages of worm_msgs, in dependency order.
 WORM_MSGS = ('ControlComponent', 'ControllerState', 'GaitCommand', 'GaitStatus', 'ServoState',
@@ -40,6 +41,12 @@ PARAMETER_SERVICES = {
                       'rcl_interfaces/SetParametersResult[] results'),
     'SetParametersAtomically': ('rcl_interfaces/Parameter[] parameters',
                                 'rcl_interfaces/SetParametersResult result'),
+}
+
+#: Other services the nodes offer (``pkg/srv/Name``: request and response, as their .srv files).
+SERVICES = {
+    'std_srvs/srv/SetBool': ('bool data', 'bool success\nstring message'),
+    'std_srvs/srv/Trigger': ('', 'bool success\nstring message'),
 }
 
 
@@ -71,10 +78,13 @@ def typestore() -> Typestore:
     for name in WORM_MSGS:
         text = (folder / f'{name}.msg').read_text(encoding='utf-8')
         types.update(get_types_from_msg(text, f'worm_msgs/msg/{name}'))
-    for name, texts in PARAMETER_SERVICES.items():
+    services = {f'rcl_interfaces/srv/{name}': texts for name, texts in PARAMETER_SERVICES.items()}
+    for name, texts in {**services, **SERVICES}.items():
+        pkg, _, base = name.split('/')
         for part, text in zip(('Request', 'Response'), texts, strict=True):
-            parsed = get_types_from_msg(text, f'rcl_interfaces/msg/{name}_{part}')
-            types[f'rcl_interfaces/srv/{name}_{part}'] = next(iter(parsed.values()))
+            parsed = get_types_from_msg(text, f'{pkg}/msg/{base}_{part}')
+            types[f'{name}_{part}'] = next(iter(parsed.values()))
+    types.update(action_definitions(action_files(folder.parent / 'action', 'worm_msgs')))
     store.register(types)
     return store
 

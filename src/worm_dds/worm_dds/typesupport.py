@@ -25,7 +25,7 @@ from worm_dds.errors import InterfaceError
 from worm_dds.typestore import dds_type_name, typestore
 
 
-__all__ = ['message_class', 'ros_type_name', 'type_hash']
+__all__ = ['message_class', 'ros_type_name', 'service_class', 'type_hash']
 
 #: cyclonedds' IDL types, subscripted at run time (``__class_getitem__``): untyped for mypy.
 t: Any = idl_types
@@ -85,8 +85,26 @@ def _field(desc: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
 
 @cache
 def message_class(name: str) -> type[Any]:
-    """The IdlStruct class of ROS message ``name`` (``pkg/msg/Name`` or ``pkg/Name``)."""
-    return _build(normalize_type_name(name), ())
+    """The IdlStruct class of ROS message ``name`` (``pkg/msg/Name`` or ``pkg/Name``).
+
+    An action ``pkg/action/Name`` gives its class (``Goal``, ``Result``, ``Feedback``, ``Impl``).
+    """
+    ros_name = normalize_type_name(name)
+    if ros_name.split('/')[1] == 'action' and ros_name not in typestore().fielddefs:
+        from worm_dds.action_types import action_class
+        return action_class(ros_name)
+    return _build(ros_name, ())
+
+
+@cache
+def service_class(name: str) -> type[Any]:
+    """The service type ``pkg/srv/Name``: its ``Request`` and ``Response`` classes, as rosidl's."""
+    ros_name = normalize_type_name(name)
+    if ros_name.split('/')[1] != 'srv':
+        raise InterfaceError(f'{name!r} is not a service type (pkg/srv/Name)')
+    parts = {'Request': message_class(f'{ros_name}_Request'),
+             'Response': message_class(f'{ros_name}_Response'), '__ros_type__': ros_name}
+    return type(ros_name.rsplit('/', 1)[1], (), parts)
 
 
 #: rmw_cyclonedds' request header, written before a service request's or reply's fields.

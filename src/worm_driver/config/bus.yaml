@@ -37,3 +37,5 @@
     missing_retry: 0.5      # [s] between single-attempt retries of a missing servo
     reconnect_min: 0.05     # [s] first reconnect delay; doubles up to reconnect_max
     reconnect_max: 0.4      # [s]
+    motor_speed_max: 5.5115660589294615   # [rad/s] fastest motor_speeds value (rated speed)
+    motor_timeout: 1.0      # [s] a motor_speeds setting lasts this long unless set again

@@ -75,8 +75,8 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
 
     ``timeouts`` counts the attempts (retries included) that got no reply or an incomplete one,
     ``bad_replies`` those that got corrupt frames or frames from another ID or command;
-    ``fault`` is :func:`~worm_driver.health.servo_fault`; ``mode`` is always MODE_SERVO (the
-    driver never selects motor mode).
+    ``fault`` is :func:`~worm_driver.health.servo_fault`; ``mode`` MODE_MOTOR while the driver
+    turns it in motor mode (``motor_speeds``), else MODE_SERVO.
     """
     messages = _messages()
     servo = messages.ServoState
@@ -90,7 +90,7 @@ def servo_states_msg(statuses: Iterable[ServoStatus], mapping: JointMapping,
             position=float(angle),
             temperature=int(min(max(s.temperature, 0), 255)) if s.temperature is not None else 0,
             voltage=float(s.voltage) if s.voltage is not None else math.nan,
-            loaded=bool(s.loaded), mode=servo.MODE_SERVO,
+            loaded=bool(s.loaded), mode=servo.MODE_MOTOR if s.motor else servo.MODE_SERVO,
             responding=s.last_reply is not None and not s.missing
             and s.consecutive_failures == 0,
             timeouts=s.timeouts, bad_replies=s.bad_replies, fault=servo_fault(s, limits, now)))

@@ -4,9 +4,11 @@ The ``bus`` node: ``joint_commands`` in; ``joint_states``, ``servo_states``, ``/
 Wiring (see docs/driver.md, "The bus node"): parameters (:mod:`worm_driver.bus_params`) → a
 :class:`~worm_driver.config.BusConfig` → the core, :class:`~worm_driver.driver.BusDriver`,
 run by :class:`~worm_driver.worker.BusWorker` on the one thread that owns it → messages
-(:mod:`worm_driver.bus_messages`). The executor only queues commands and hands validated configs
-to the worker; the worker hands this node values (joint states, servo statuses, healths) through
-its ``publish_*`` methods (both backends' publishers are thread-safe).
+(:mod:`worm_driver.bus_messages`); ``enable_torque``, ``set_home/<joint>`` and ``motor_speeds``
+are :mod:`worm_driver.bus_services`. The executor only queues commands and hands validated
+configs and requests to the worker; the worker hands this node values (joint states, servo
+statuses, healths) through its ``publish_*`` methods (both backends' publishers are
+thread-safe).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from worm_driver.bus_messages import (
     servo_states_msg,
 )
 from worm_driver.bus_params import config_from, PARAMETERS, reconfigure
+from worm_driver.bus_services import BusRequests
 from worm_driver.config import BusConfig
 from worm_driver.driver import BusDriver, JointStateSample
 from worm_driver.errors import DriverConfigError
@@ -54,6 +57,7 @@ class BusNode(ros.Node):
         self._diagnostics = self.create_publisher(messages.DiagnosticArray, '/diagnostics', 10)
         self._worker = BusWorker(BusDriver(config, logger=log), self, log, RECONFIGURE_WAIT)
         self.create_subscription(messages.JointState, 'joint_commands', self._on_command, 10)
+        self._requests = BusRequests(self, self._worker)
         self._worker.start()
         parameters.on_change(self, PARAMETERS, self._reconfigure)
         self.get_logger().info(
@@ -102,6 +106,10 @@ class BusNode(ros.Node):
     def publishing(self) -> bool:
         """Whether the context still runs (rclpy's SIGINT handler shuts it down first)."""
         return bool(self.context.ok())
+
+    def motors_stopped(self) -> None:
+        """The driver stopped the motors itself: ``motor_speeds`` goes back to zeros."""
+        self._requests.motors_stopped()
 
     def worker_failed(self) -> None:
         """The worker failed (logged FATAL, on_shutdown applied): end the node."""

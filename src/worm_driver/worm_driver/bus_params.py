@@ -6,13 +6,16 @@ The ``bus`` node's parameter table and how its values become a validated config 
 field, its default taken from the dataclass, its description from :data:`DESCRIPTIONS`; the
 joint set (``ids``, ``joint_names``) is read-only. :func:`config_from` builds the start-up config,
 :func:`reconfigure` a run-time one; both raise :class:`~worm_driver.errors.DriverConfigError`
-naming the bad value.
+naming the bad value. :data:`MOTOR_PARAMETERS` is the run-time motor request
+``motor_speeds`` (not configuration: zero at start-up, it lasts ``motor_timeout`` s), read by
+:func:`motor_speeds_from`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import fields, replace
+import math
 from typing import Any
 
 from worm_common.parameters import ParameterSpec, plain, specs_for
@@ -20,7 +23,8 @@ from worm_driver.config import BusConfig, FIXED_WHILE_RUNNING
 from worm_driver.errors import DriverConfigError
 
 
-__all__ = ['DESCRIPTIONS', 'PARAMETERS', 'RUNTIME', 'config_from', 'reconfigure']
+__all__ = ['DESCRIPTIONS', 'MOTOR_PARAMETERS', 'PARAMETERS', 'RUNTIME', 'config_from',
+           'motor_speeds_from', 'reconfigure']
 
 DESCRIPTIONS = {
     'port': 'serial port of the LX-16A bus adapter',
@@ -56,6 +60,8 @@ DESCRIPTIONS = {
     'missing_retry': 'seconds between single-attempt retries of a missing servo',
     'reconnect_min': 'first reconnect delay after the port is lost [s]',
     'reconnect_max': 'longest reconnect delay (the delay doubles up to it) [s]',
+    'motor_speed_max': 'fastest motor-mode speed motor_speeds may ask for [rad/s]',
+    'motor_timeout': 'seconds a motor_speeds setting lasts unless set again; then motors stop',
 }
 
 #: Parameters that may change at run time (BusDriver.reconfigure applies them; a new port or
@@ -65,6 +71,26 @@ RUNTIME = frozenset(f.name for f in fields(BusConfig)) - FIXED_WHILE_RUNNING
 #: Every parameter, in BusConfig order, with its default.
 PARAMETERS: tuple[ParameterSpec, ...] = specs_for(BusConfig(), DESCRIPTIONS,
                                                   read_only=FIXED_WHILE_RUNNING)
+
+
+#: The motor-mode request: one speed per joint [rad/s], 0 = position mode (the default).
+MOTOR_PARAMETERS: tuple[ParameterSpec, ...] = (ParameterSpec(
+    'motor_speeds', [0.0] * len(BusConfig().ids),
+    'motor-mode speed per joint [rad/s], 0 = position mode; set it again within motor_timeout '
+    's to keep turning'),)
+
+
+def motor_speeds_from(values: Mapping[str, Any], startup: bool = False) -> tuple[float, ...]:
+    """``motor_speeds`` as floats; DriverConfigError if not numbers, or nonzero at start-up."""
+    raw = plain(values['motor_speeds'])
+    try:
+        speeds = tuple(float(v) for v in raw)
+    except (TypeError, ValueError) as err:
+        raise DriverConfigError(f'motor_speeds {raw!r} must be numbers [rad/s]') from err
+    if startup and any(v != 0.0 or not math.isfinite(v) for v in speeds):
+        raise DriverConfigError(f'motor_speeds {list(speeds)} must be 0 at start-up (set them '
+                                'at run time, within motor_timeout of each other)')
+    return speeds
 
 
 def config_from(values: Mapping[str, Any]) -> BusConfig:

@@ -93,6 +93,10 @@ class BusConfig:
     missing_retry: float = 0.5
     reconnect_min: float = 0.05
     reconnect_max: float = 0.4
+    #: Fastest motor-mode speed ``motor_speeds`` may ask for [rad/s].
+    motor_speed_max: float = _SPEC.max_speed
+    #: Seconds a ``motor_speeds`` setting lasts unless set again; then the motors stop.
+    motor_timeout: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ('move_time', 'on_timeout', 'on_shutdown', 'echo'):
@@ -137,6 +141,8 @@ class BusConfig:
             ('stale_after', self.stale_after > 0), ('missing_after', self.missing_after >= 1),
             ('missing_retry', self.missing_retry > 0),
             ('reconnect_min', 0 < self.reconnect_min <= self.reconnect_max <= 10),
+            ('motor_speed_max', 0 < self.motor_speed_max <= _SPEC.max_speed),
+            ('motor_timeout', 0 < self.motor_timeout <= 60),
         ]
         for name, ok in checks:
             value = getattr(self, name)

@@ -11,22 +11,34 @@ errors never escape: they are counted, logged and reported by :meth:`BusDriver.d
 Each cycle reads every joint's position, then the telemetry of as many servos as the time left
 allows (:mod:`worm_driver.telemetry`). Per-servo bookkeeping is in
 :mod:`worm_driver.servo_ledger`, the port, its opener and its backoff in :mod:`worm_driver.link`.
+The node's requests: :meth:`BusDriver.set_torque` (``enable_torque``),
+:meth:`BusDriver.set_motor_speeds` (``motor_speeds``, stopped after ``motor_timeout`` unless
+set again) and :meth:`BusDriver.home_here` (``set_home/<joint>``); RequestError says why not.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
+from functools import partial
 import logging
 import time
 from typing import TypeVar
 
 from worm_driver.config import BusConfig, SafeAction
 from worm_driver.counter_window import CounterWindow, Counts
-from worm_driver.errors import BusError, DriverError, PortError, ReconfigureError
+from worm_driver.errors import (
+    BusError,
+    CommandError,
+    DriverError,
+    PortError,
+    ReconfigureError,
+    RequestError,
+)
 from worm_driver.health import bus_health, BusStatus, Health, Level, servo_health, ServoStatus
 from worm_driver.link import Link, OPEN_ERRORS, open_serial
+from worm_driver.motor import describe_speeds, motor_units
 from worm_driver.moves import first_move_ms, plan_moves
 from worm_driver.outage import LOSS_GRACE, OutageLog, ShutdownReport
 from worm_driver.protocol import BROADCAST_ID, Command
@@ -51,6 +63,7 @@ class DriverState(str, Enum):
     IDLE = 'idle'
     ACTIVE = 'active'
     WATCHDOG = 'watchdog'
+    TORQUE_OFF = 'torque_off'
     SHUTDOWN = 'shutdown'
 
 
@@ -91,6 +104,12 @@ class BusDriver:
         self._targets: dict[int, int] = {}
         self._load_sent: dict[int, bool] = dict.fromkeys(self._status, False)
         self._mode = DriverState.IDLE
+        #: Motor-mode speed value of each servo turning; when they stop unless set again.
+        self._motor: dict[int, int] = {}
+        self._motor_deadline: float | None = None
+        #: The motors were stopped by the driver (watchdog, torque off, reconnect) since the
+        #: last :meth:`take_motors_stopped`.
+        self._motors_stopped = False
         self._shut = False
         self._last_command: float | None = None
         self._telemetry = TelemetrySchedule(self.mapping.ids, config.telemetry_rate, clock())
@@ -129,6 +148,9 @@ class BusDriver:
     def command(self, names: Sequence[str], positions: Sequence[float]) -> None:
         """Validate, map and send position targets [rad]; raises only CommandError/MappingError."""
         targets = self.mapping.targets(names, positions)
+        if self._mode is DriverState.TORQUE_OFF:
+            raise CommandError('torque is off (enable_torque false): joint command not sent')
+        targets = {sid: units for sid, units in targets.items() if sid not in self._motor}
         if self._shut:
             return
         now = self._clock()
@@ -154,6 +176,7 @@ class BusDriver:
         self._log_loss(now)
         if not self._shut and self._connected(now):
             self._guard(lambda: self._watchdog(now))
+            self._guard(lambda: self._motor_watchdog(now))
             sample = self._guard(lambda: self._read_positions(now))
             if self._bus is not None:
                 telemetry = self._guard(lambda: self._read_telemetry(now)) is True
@@ -218,6 +241,8 @@ class BusDriver:
     def _apply_on_shutdown(self) -> ShutdownReport:
         action = self.config.on_shutdown
         try:
+            assert self._bus is not None
+            self._stop_motors(self._bus)
             self._safe_action(action)
         except PortError as err:
             self._disconnect(err)
@@ -246,7 +271,131 @@ class BusDriver:
 
     def statuses(self) -> tuple[ServoStatus, ...]:
         """A snapshot of every servo's status, in joint order."""
-        return self._ledger.snapshot(self.mapping.ids)
+        return tuple(replace(s, motor=s.servo_id in self._motor)
+                     for s in self._ledger.snapshot(self.mapping.ids))
+
+    # Requests: enable_torque, motor_speeds, set_home/<joint> -------------------------------
+    def _require(self, what: str) -> Bus:
+        if self._shut or self._bus is None:
+            raise RequestError(f'port {self.config.port} unavailable: {what}')
+        return self._bus
+
+    def _request(self, what: str, action: Callable[[], T]) -> T:
+        """Run a request's bus writes: a lost port disconnects; either is a RequestError."""
+        try:
+            return action()
+        except PortError as err:
+            self._disconnect(err)
+            raise RequestError(f'port lost ({err}): {what}') from err
+        except BusError as err:
+            raise RequestError(f'{err}: {what}') from err
+
+    def set_torque(self, enabled: bool) -> str:
+        """
+        Unload every servo (False; joint commands are refused until True) or load them (True).
+
+        Loading refuses while a servo is unloaded for safety; loaded servos hold where they are
+        and the next joint command is a speed-limited first move. What happened, or RequestError.
+        """
+        bus = self._require('torque not changed')
+        if not enabled:
+            self._request('torque not changed', lambda: self._stop_motors(bus))
+            self._request('torque not changed',
+                          lambda: bus.write(BROADCAST_ID, Command.LOAD_OR_UNLOAD_WRITE, 0))
+            self._forget_targets()
+            self._mode = DriverState.TORQUE_OFF
+            return 'torque off: every servo unloaded; joint commands refused until torque on'
+        faulted = [f'servo {s.servo_id} ({s.joint}): temperature {s.temperature or 0:.0f} °C, '
+                   f'voltage {s.voltage or 0:.2f} V' for s in self.statuses() if s.safe]
+        if faulted:
+            raise RequestError(f'unloaded for safety, torque not enabled: {"; ".join(faulted)}')
+        self._request('torque not changed',
+                      lambda: bus.write(BROADCAST_ID, Command.LOAD_OR_UNLOAD_WRITE, 1))
+        self._forget_targets()
+        self._mode = DriverState.IDLE
+        return 'torque on: every servo loaded, holding where it is'
+
+    def set_motor_speeds(self, speeds: Sequence[float]) -> str:
+        """
+        Turn the joints at ``speeds`` [rad/s] in motor mode (0: position mode, holding there).
+
+        Nonzero speeds last ``motor_timeout`` s unless set again. RequestError names a wrong
+        count, a speed beyond ``motor_speed_max``, torque off, or a servo that cannot turn.
+        """
+        units = motor_units(self.mapping, speeds, self.config.motor_speed_max)
+        bus = self._require('motor speeds not applied')
+        turning = [sid for sid, raw in units.items() if raw]
+        if turning and self._mode is DriverState.TORQUE_OFF:
+            raise RequestError('torque is off (enable_torque false): motor speeds not applied')
+        for s in self.statuses():
+            if s.servo_id in turning and (s.safe or s.missing):
+                why = 'unloaded for safety' if s.safe else 'not answering'
+                raise RequestError(f'servo {s.servo_id} ({s.joint}) is {why}: motor speeds not '
+                                   'applied')
+        for sid, raw in units.items():
+            if raw:
+                self._request('motor speeds not applied',
+                              partial(Servo(bus, sid).set_motor_mode, raw))
+                self._motor[sid] = raw
+            elif sid in self._motor:
+                self._request('motor speeds not applied', Servo(bus, sid).set_servo_mode)
+                self._forget_targets(sid)
+                del self._motor[sid]
+        self._motor_deadline = self._clock() + self.config.motor_timeout if turning else None
+        return describe_speeds(self.mapping, units, speeds)
+
+    def home_here(self, joint: str) -> int:
+        """
+        The servo units ``joint`` is at now (read fresh): its new home; or RequestError.
+
+        Refused while joint commands arrive (the next one would move the joint by the change):
+        only when idle, after the watchdog or with torque off; and not in motor mode.
+        """
+        if joint not in self.mapping.names:
+            raise RequestError(f'unknown joint {joint!r}; known: {", ".join(self.mapping.names)}')
+        sid = self.mapping.joint(joint).servo_id
+        if sid in self._motor:
+            raise RequestError(f'{joint} is in motor mode: set its motor_speeds to 0 first; '
+                               'home not changed')
+        if self._mode is DriverState.ACTIVE and self._last_command is not None:
+            age = self._clock() - self._last_command
+            raise RequestError(f'joint commands are arriving (the last {age:.2f} s ago): stop '
+                               f'them first, as the next one would move {joint} by the change; '
+                               'home not changed')
+        bus = self._require('home not changed')
+        try:
+            units = int(bus.read(sid, Command.POS_READ)[0])
+        except PortError as err:
+            self._disconnect(err)
+            raise RequestError(f'port lost ({err}): home not changed') from err
+        except BusError as err:
+            raise RequestError(f'servo {sid} ({joint}) did not answer ({err}): home not '
+                               'changed') from err
+        if not 0 <= units <= 1000:
+            raise RequestError(f'{joint} is at {units} units, outside 0..1000: home not changed')
+        return units
+
+    def take_motors_stopped(self) -> bool:
+        """Whether the driver stopped the motors since the last call (then False again)."""
+        stopped, self._motors_stopped = self._motors_stopped, False
+        return stopped
+
+    def _stop_motors(self, bus: Bus) -> None:
+        """Every turning servo back in position mode, holding where it is."""
+        for sid in list(self._motor):
+            Servo(bus, sid).set_servo_mode()
+            self._forget_targets(sid)
+            del self._motor[sid]
+            self._motors_stopped = True
+        self._motor_deadline = None
+
+    def _motor_watchdog(self, now: float) -> None:
+        if self._motor_deadline is None or now <= self._motor_deadline or self._bus is None:
+            return
+        names = ', '.join(self.mapping.by_id(sid).name for sid in self._motor)
+        self._stop_motors(self._bus)
+        self._event(Level.WARN, f'bus: motor_speeds not set again within motor_timeout '
+                                f'{self.config.motor_timeout:g} s: stopped {names}')
 
     def diagnostics(self) -> list[Health]:
         """
@@ -306,6 +455,9 @@ class BusDriver:
         if back:
             self._log.info(back)
         self._forget_targets()  # the servos may have lost power: LOAD, hold where they are
+        bus = self._bus
+        if self._motor and bus is not None:  # they may still turn
+            self._guard(lambda: self._stop_motors(bus))
         if self._mode is DriverState.ACTIVE:
             self._mode = DriverState.IDLE  # the next move is a first move
         self._event(Level.OK, f'bus: connected to {self.config.port}')
@@ -327,7 +479,8 @@ class BusDriver:
                                    f'({err}); keeping {old.port!r}') from err
         self._forget_targets()
         self._ledger.forget_motion()
-        self._mode = DriverState.IDLE  # the first move on the new port is a first move
+        if self._mode is not DriverState.TORQUE_OFF:
+            self._mode = DriverState.IDLE  # the first move on the new port is a first move
         self._event(Level.OK, f'bus: switched from {old.port} to {config.port} at '
                               f'{config.baud} Bd')
 
@@ -371,8 +524,8 @@ class BusDriver:
         """Preset every joint (unnamed ones hold; see :mod:`worm_driver.moves`), start them."""
         if self._bus is None:
             return
-        plan = plan_moves(self.mapping.ids, targets, self._targets, self._status,
-                          self._load_sent, time_ms)
+        ids = tuple(i for i in self.mapping.ids if i not in self._motor)
+        plan = plan_moves(ids, targets, self._targets, self._status, self._load_sent, time_ms)
         self._bus.write_many(plan.batch)
         self._targets.update(plan.targets)
         for servo_id in plan.started:

@@ -27,6 +27,7 @@ __all__ = [
     'PortError',
     'ProtocolError',
     'ReconfigureError',
+    'RequestError',
     'ServoNotFoundError',
     'TruncatedFrameError',
     'UnexpectedReplyError',
@@ -103,3 +104,7 @@ class ReconfigureError(DriverConfigError):
 
 class EmulatorError(DriverError, ValueError):
     """The virtual bus was given a bad fault spec, ID list or link path."""
+
+
+class RequestError(DriverError):
+    """A request of the bus node (torque, motor speeds, re-homing) is refused; says why."""

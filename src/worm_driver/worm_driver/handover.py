@@ -6,7 +6,9 @@ a validated config over with :meth:`ConfigHandover.submit` and waits until the w
 it (or refused it: a port that cannot be opened), so the parameter service answers truthfully. A
 config the worker has not taken within ``wait`` seconds is withdrawn and refused, never applied
 later. The worker calls :meth:`ConfigHandover.take` under the shared condition, then
-:meth:`ConfigHandover.apply` on each request.
+:meth:`ConfigHandover.apply` on each request. The node's other requests (torque, motor speeds,
+re-homing) travel the same way as jobs (:meth:`ConfigHandover.submit_job`): a call the worker
+makes on the driver, answered with its result or the driver's reason.
 """
 
 from __future__ import annotations
@@ -14,12 +16,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 import threading
+from typing import Any
 
 from worm_driver.config import BusConfig
-from worm_driver.errors import DriverConfigError
+from worm_driver.errors import DriverError
 
 
-__all__ = ['ConfigHandover', 'ConfigRequest']
+__all__ = ['ConfigHandover', 'ConfigRequest', 'JobRequest']
 
 
 @dataclass
@@ -33,13 +36,24 @@ class ConfigRequest:
     error: str = ''
 
 
+@dataclass
+class JobRequest:
+    """A call for the worker to make (on its driver), and its result or why it failed."""
+
+    run: Callable[[], Any]
+    done: threading.Event = field(default_factory=threading.Event)
+    taken: bool = False
+    result: Any = None
+    error: str = ''
+
+
 class ConfigHandover:
     """The queue of configs between the two threads; shares the node's condition variable."""
 
     def __init__(self, cv: threading.Condition, wait: float = 5.0) -> None:
         self._cv = cv
         self._wait = wait
-        self._queue: list[ConfigRequest] = []
+        self._queue: list[ConfigRequest | JobRequest] = []
 
     def submit(self, config: BusConfig, accepting: Callable[[], bool]) -> str:
         """
@@ -47,7 +61,16 @@ class ConfigHandover:
 
         ``accepting`` (called under the condition) says whether the worker still runs.
         """
-        request = ConfigRequest(config)
+        return self._submit(ConfigRequest(config), accepting)
+
+    def submit_job(self, run: Callable[[], Any], accepting: Callable[[], bool]
+                   ) -> tuple[bool, Any]:
+        """Executor side: have the worker call ``run``; (True, its result) or (False, why not)."""
+        request = JobRequest(run)
+        error = self._submit(request, accepting)
+        return (False, error) if error else (True, request.result)
+
+    def _submit(self, request: ConfigRequest | JobRequest, accepting: Callable[[], bool]) -> str:
         with self._cv:
             if not accepting():
                 return 'the bus worker is not running'
@@ -67,7 +90,7 @@ class ConfigHandover:
         """Whether a config waits for the worker (read under the condition)."""
         return bool(self._queue)
 
-    def take(self) -> list[ConfigRequest]:
+    def take(self) -> list[ConfigRequest | JobRequest]:
         """Worker side, under the condition: every waiting request, marked taken."""
         requests, self._queue = self._queue, []
         for request in requests:
@@ -75,11 +98,15 @@ class ConfigHandover:
         return requests
 
     @staticmethod
-    def apply(request: ConfigRequest, reconfigure: Callable[[BusConfig], object]) -> None:
-        """Worker side: run ``reconfigure(config)`` and answer; other errors propagate."""
+    def apply(request: ConfigRequest | JobRequest,
+              reconfigure: Callable[[BusConfig], object]) -> None:
+        """Worker side: run ``reconfigure(config)`` or the job and answer; bugs propagate."""
         try:
-            reconfigure(request.config)
-        except DriverConfigError as err:  # ReconfigureError: the joint set, a port that fails
+            if isinstance(request, JobRequest):
+                request.result = request.run()
+            else:
+                reconfigure(request.config)
+        except DriverError as err:  # ReconfigureError (joint set, port), a refused request
             request.error = str(err)
         except BaseException as err:
             request.error = f'the bus worker failed: {err}'

@@ -56,6 +56,8 @@ class ServoStatus:
     #: Unloaded by the driver for a temperature or voltage fault.
     safe: bool = False
     last_error: str = ''
+    #: Turning in motor mode (the bus node's ``motor_speeds``).
+    motor: bool = False
 
 
 @dataclass(frozen=True)
@@ -171,6 +173,9 @@ def bus_health(status: BusStatus) -> Health:
         age = 'none yet' if status.telemetry_age is None else f'{status.telemetry_age:.1f} s ago'
         skipped = (f'telemetry skipped in {status.telemetry_skipped} of {status.read_cycles} '
                    f'read cycles, positions first (last full sweep {age})')
+    if status.state == 'torque_off':
+        return Health('bus', Level.WARN, 'torque off (enable_torque false): every servo unloaded, '
+                                         'joint commands refused', values)
     if status.state == 'watchdog':
         applied = f': {status.on_timeout} applied' if status.on_timeout else ''
         return Health('bus', Level.WARN,

@@ -22,7 +22,7 @@ import logging
 import threading
 import time
 import traceback
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 from worm_driver.config import BusConfig
 from worm_driver.driver import BusDriver, DriverUpdate, JointStateSample
@@ -33,6 +33,8 @@ from worm_driver.mapping import JointMapping
 
 
 __all__ = ['DIAGNOSTICS_PERIOD', 'QUEUE_DEPTH', 'RATE_SPAN', 'BusWorker', 'Outputs', 'rate_of']
+
+T = TypeVar('T')
 
 #: Commands queued between two worker passes beyond which the oldest are dropped.
 QUEUE_DEPTH = 10
@@ -68,6 +70,9 @@ class Outputs(Protocol):
 
     def worker_failed(self) -> None:
         """The worker failed with a bug (it logged it and applied on_shutdown): stop the node."""
+
+    def motors_stopped(self) -> None:
+        """The driver stopped the motors itself (motor watchdog, torque off, reconnect)."""
 
 
 def rate_of(stamps: Iterable[float], now: float, span: float = RATE_SPAN) -> float:
@@ -117,6 +122,16 @@ class BusWorker:
         """Hand ``config`` over and wait: '' once the driver applied it, else why not."""
         return self._handover.submit(
             config, lambda: not self._stopping and self._thread.is_alive())
+
+    def call(self, method: Callable[..., T], *args: object) -> tuple[bool, T | str]:
+        """
+        ``method(driver, *args)`` on the worker thread: (True, its result) or (False, why not).
+
+        A RequestError (or another driver error) is the answer, not a failure of the worker.
+        """
+        return self._handover.submit_job(
+            lambda: method(self.driver, *args),
+            lambda: not self._stopping and self._thread.is_alive())
 
     def stop(self, timeout: float = 10.0) -> Exception | None:
         """Stop the thread, which applies ``on_shutdown`` last, and log how; its error if any."""
@@ -170,6 +185,8 @@ class BusWorker:
                 self._handover.apply(request, self.driver.reconfigure)
             for names, positions in commands:
                 self._command(names, positions)
+            if self.driver.take_motors_stopped():
+                self._outputs.motors_stopped()
             now = self._clock()
             if now >= next_read:
                 period = 1.0 / self.driver.config.read_rate

@@ -73,3 +73,8 @@ def test_demo_with_the_live_view_prints_its_address_and_keeps_real_time(
     report = json.loads((tmp_path / 'demo' / 'report.json').read_text())
     assert report['valid'], report['problem']
     assert report['twin']['dropped_s'] == 0.0
+    # The demo's Ctrl-C of its launch is a clean stop: no false alarm in any node's log.
+    log = (tmp_path / 'demo' / 'launch.log').read_text()
+    alarms = [line for line in log.splitlines()
+              if any(w in line for w in ('[ERROR]', '[FATAL]', 'Traceback', 'Failed to publish'))]
+    assert not alarms, '\n'.join(alarms)

@@ -225,6 +225,7 @@ else:
         QoSProfile,
         ReliabilityPolicy,
     )
+    from rclpy.signals import SignalHandlerOptions
     from rclpy.time import Time
 
     def init(*, args: list[str] | None = None, context: Any = None, domain_id: int | None = None,
@@ -288,3 +289,10 @@ else:
 
 
 PARAMETER_REFUSALS = (InvalidParameterTypeException, InvalidParameterValueException)
+
+
+#: ``init(signal_handler_options=...)`` for a process that handles SIGINT and SIGTERM itself
+#: (``node_main``); the built-in runtime installs none when given anything but None.
+NO_SIGNAL_HANDLERS: Any = False
+if BACKEND == 'rclpy' and not TYPE_CHECKING:
+    NO_SIGNAL_HANDLERS = SignalHandlerOptions.NO

@@ -28,6 +28,7 @@ import re
 import sys
 import time
 from typing import Any, TYPE_CHECKING
+import warnings
 
 from worm_common.errors import RuntimeBackendError
 
@@ -240,6 +241,10 @@ else:
         from worm_common.startup import restore_keyboard_interrupt
         restore_keyboard_interrupt()
         _quiet_half_built_executors()
+        # A node built while a signal shuts the context down: rclpy warns that it cannot
+        # finalize the rosout publisher it never finished; nothing was lost (the verb stops).
+        warnings.filterwarnings('ignore', message='Failed to fini rosout publisher',
+                                category=RuntimeWarning)
         rclpy.init(args=args, context=context, domain_id=domain_id,
                    signal_handler_options=signal_handler_options)
 

@@ -189,6 +189,9 @@ def defines(package: str, target: str) -> bool:
         if isinstance(node, ast.ImportFrom) and any((a.asname or a.name) == name
                                                     for a in node.names):
             return True
+        if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == name
+                                                for t in node.targets):
+            return True     # ``twin = guarded('worm_sim.twin_node:main')``
     return False
 
 

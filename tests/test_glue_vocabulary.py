@@ -41,6 +41,8 @@ def test_the_node_has_the_same_names_in_the_same_files(package: str, node: str) 
 def test_no_module_or_class_exists_to_meet_a_line_count() -> None:
     found = []
     for path in sorted(SRC.rglob('*.py')):
+        if 'build' in path.relative_to(SRC).parts:   # a setuptools build's copy
+            continue
         if path.stem.endswith('_types') or path.stem.endswith('_msgs'):
             found.append(str(path.relative_to(SRC)))
         tree = ast.parse(path.read_text(encoding='utf-8'))

@@ -18,7 +18,7 @@ from rosbags.typesys import get_typestore as _rosbags_typestore
 from rosbags.typesys.store import Typestore
 
 from worm_common.type_names import normalize_type_name
-from worm_dds.action_types import action_definitions, action_files
+from worm_dds.action_interfaces import action_definitions, action_files
 from worm_dds.errors import InterfaceError
 
 

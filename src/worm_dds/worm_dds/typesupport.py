@@ -91,7 +91,7 @@ def message_class(name: str) -> type[Any]:
     """
     ros_name = normalize_type_name(name)
     if ros_name.split('/')[1] == 'action' and ros_name not in typestore().fielddefs:
-        from worm_dds.action_types import action_class
+        from worm_dds.action_interfaces import action_class
         return action_class(ros_name)
     return _build(ros_name, ())
 

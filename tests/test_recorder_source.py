@@ -92,7 +92,7 @@ for info in pkgutil.walk_packages(worm_bag.__path__, 'worm_bag.'):
         importlib.import_module(info.name)
     except Exception as err:
         failed[info.name] = repr(err)
-definitions = ('worm_dds.typestore', 'worm_dds.errors')
+definitions = ('worm_dds.typestore', 'worm_dds.errors', 'worm_dds.action_interfaces')
 loaded = sorted(m for m in sys.modules if m == 'worm_common.ros'
                 or m.startswith('worm_dds.') and m not in definitions)
 from worm_common.errors import RuntimeBackendError

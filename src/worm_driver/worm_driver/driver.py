@@ -56,6 +56,9 @@ T = TypeVar('T')
 DIAGNOSTICS_WINDOW = 1.0
 
 
+#: Extra attempts of the read that checks ``on_shutdown`` reached a servo.
+SHUTDOWN_CHECK_RETRIES = 2
+
 class DriverState(str, Enum):
     """What the driver is doing (reported on diagnostics)."""
 
@@ -256,8 +259,8 @@ class BusDriver:
                 break
             command = Command.POS_READ if action is SafeAction.HOLD else \
                 Command.LOAD_OR_UNLOAD_READ
-            try:
-                value = bus.read(sid, command, retries=0)[0]
+            try:    # asked again on a lost reply: a busy host must not make a false alarm
+                value = bus.read(sid, command, retries=SHUTDOWN_CHECK_RETRIES)[0]
             except PortError as err:
                 self._disconnect(err)
                 break

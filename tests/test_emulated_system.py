@@ -71,9 +71,10 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
     # The twin published at its rate: over the whole run, at least 95 % of the samples due.
     twin_rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
     assert twin_rate >= 0.95 * TwinConfig().publish_rate, f'twin at {twin_rate:.1f} Hz'
-    # The recorder had the hardware's joint states from the gait's start: the bus reads 50 Hz,
-    # and dips a little on a host whose other core is busy too (46.9 Hz once in CI with a test
-    # run beside it); that the recorder itself loses nothing is tests/test_bag_record.py's.
+    # The recorder had the hardware's joint states from the gait's start. The bus reads 50 Hz;
+    # the demo's own watching once took enough CPU to bring it to 43.6-46.9 Hz, and on rclpy
+    # the bag held 47.9-50 Hz after that was fixed: the band is 90 %, the figure is printed.
     gait_rate = in_gait / ((running[-1] - running[0]) * 1e-9)
+    print(f'joint_states in the bag at {gait_rate:.1f} Hz in the gait')
     assert gait_rate >= 0.9 * 50.0, f'joint_states in the bag at {gait_rate:.1f} Hz in the gait'
     assert len(list((out / 'plots').glob('*.png'))) >= 4

@@ -121,6 +121,10 @@ def _stop(proc: subprocess.Popen[bytes]) -> int:
     return proc.wait()
 
 
+#: Seconds between the demo's looks at the launch log and at the graph while it waits.
+CHECK_PERIOD = 0.5
+
+
 def _domain() -> str:
     return os.environ.get('ROS_DOMAIN_ID', '') or '0'
 
@@ -159,8 +163,17 @@ def _run_gait(args: argparse.Namespace, start: Callable[[], LaunchWatch], starte
         launch = start()
         watch.append(launch)
 
+        last: dict[str, Any] = {'look': 0.0, 'alive': True}
+
         def alive() -> bool:
-            return launch.alive() and not node.crowded_topics(more_than=1)
+            # Asked after every message the monitor takes (hundreds a second): the log and
+            # the graph are looked at CHECK_PERIOD apart, or the demo takes the stack's CPU
+            # (its joint_states fell to 43.6-46.9 Hz in the bag).
+            now = time.monotonic()
+            if now - last['look'] >= CHECK_PERIOD:
+                last['look'] = now
+                last['alive'] = launch.alive() and not node.crowded_topics(more_than=1)
+            return bool(last['alive'])
         if not spin_until(executor, node.system_up, args.timeout, alive):
             return _problem(launch, node) or (f'the system did not come up in {args.timeout} s '
                                               f'(joint states: {node.counts})')

@@ -179,7 +179,8 @@ def test_bad_messages_are_refused_and_commands_stay_valid(procs: ProcessGroup) -
     commands, _ = collect(echo, 'joint_commands', 20, after=line)
     for cmd in commands:
         np.testing.assert_allclose(cmd['position'], np.minimum(1.5 * SETPOINT, UPPER))
-    diag, _ = collect(echo, '/diagnostics', 1, lambda r: int(r['values']['refused states']) > 0)
+    diag, _ = collect(echo, '/diagnostics', 1,
+                      lambda r: int(r['values'].get('refused states', 0)) > 0)
     assert int(diag[0]['values']['refused setpoints']) > 0
     assert ctl.popen.poll() is None
 

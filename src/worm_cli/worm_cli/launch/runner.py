@@ -244,7 +244,8 @@ class LaunchRunner:
     def _send(self, sig: int) -> None:
         self._sent.add(sig)
         for child in self._running():
-            assert child.proc is not None
+            if child.proc is None:      # a signal while the launch still starts its children
+                continue
             try:
                 os.killpg(child.proc.pid, sig)
             except ProcessLookupError:

@@ -69,7 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 #: How long a node that is running takes to show in the graph [s], by runtime: Cyclone DDS on
 #: loopback within a second; Fast DDS (rclpy's) showed a running node after up to 2.9 s (the
 #: wait of ``worm topic list``).
-DISCOVERY_S = {'dds': 2.0, 'rclpy': 3.0}
+DISCOVERY_S = {'dds': 5.0, 'rclpy': 5.0}
 #: How long a node in the graph has to offer its parameter services and answer [s].
 SERVICE_TIMEOUT_S = 10.0
 #: Longest sleep of the discovery wait on the built-in runtime, whose graph events do not

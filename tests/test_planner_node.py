@@ -117,7 +117,7 @@ def test_start_plays_one_cycle_equal_to_the_core_trajectory(procs, probe) -> Non
                             else np.zeros(5) for tk in t])
     assert np.abs(expected_qd - qd).max() < 1e-5
     inside = t[(t >= t0) & (t <= t0 + traj.duration)]
-    assert inside.size >= traj.duration * RATE - 2, 'setpoints lost'
+    assert inside.size >= round(traj.duration * RATE) - 2, 'setpoints lost'   # 1.2 s: 58.000…01
     span = t[-1] - t[0]
     assert abs((t.size - 1) / span - RATE) < 0.1 * RATE and np.diff(t).max() < 4 / RATE
     assert probe.records('joint_setpoints', first)[0]['name'] == list(

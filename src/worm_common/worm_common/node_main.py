@@ -39,11 +39,18 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
               refused: tuple[type[BaseException], ...] = ()) -> int:
     """Run the node ``make_node()`` builds until shutdown; 1 if it raised one of ``refused``."""
     stop = StopRequest()
-    if ros.BACKEND == 'rclpy' and threading.current_thread() is threading.main_thread():
-        ros.init(args=args, signal_handler_options=ros.NO_SIGNAL_HANDLERS)
-        stop.install()
-    else:
-        ros.init(args=args)
+    try:
+        if ros.BACKEND == 'rclpy' and threading.current_thread() is threading.main_thread():
+            ros.init(args=args, signal_handler_options=ros.NO_SIGNAL_HANDLERS)
+            stop.install()
+        else:
+            ros.init(args=args)
+    except KeyboardInterrupt:   # a SIGINT while the runtime starts: a stop, nothing built yet
+        try:
+            ros.try_shutdown()
+        except Exception:  # half initialised: nothing more to release
+            pass
+        return 0
     try:
         return _run(make_node, refused, stop)
     except KeyboardInterrupt:   # a second SIGINT raced the first: _run's shutdown has run

@@ -72,8 +72,9 @@ def test_demo_runs_two_cycles_and_reports(procs: ProcessGroup, tmp_path: Path) -
     twin_rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
     assert twin_rate >= 0.95 * TwinConfig().publish_rate, f'twin at {twin_rate:.1f} Hz'
     # The recorder had the hardware's joint states from the gait's start. The bus reads 50 Hz;
-    # the demo's own watching once took enough CPU to bring it to 43.6-46.9 Hz, and on rclpy
-    # the bag held 47.9-50 Hz after that was fixed: the band is 90 %, the figure is printed.
+    # the demo's own watching, then the recorder's look at the graph every 0.1 s under rclpy,
+    # took enough CPU to bring it to 43.6-47.9 Hz; 49.2-50.5 Hz since. The band is 90 % (a
+    # busy host), the figure is printed.
     gait_rate = in_gait / ((running[-1] - running[0]) * 1e-9)
     print(f'joint_states in the bag at {gait_rate:.1f} Hz in the gait')
     assert gait_rate >= 0.9 * 50.0, f'joint_states in the bag at {gait_rate:.1f} Hz in the gait'

@@ -135,8 +135,9 @@ def _rclpy_version() -> str:
 
 
 #: Longest sleep of a graph wait under rclpy, which has no public wait on graph events: a
-#: publisher that appears is seen within this (the recorder subscribes to it then).
-GRAPH_POLL_S = 0.1
+#: publisher that appears is seen within this (the recorder subscribes to it then). At 0.1 s
+#: the recorder's looks took enough CPU on 2 cores to cost the bus its 50 Hz (43.9 Hz).
+GRAPH_POLL_S = 0.2
 
 
 class _SleepingGraphWaiter:

@@ -295,3 +295,46 @@ def test_relative_parameter_files_are_the_current_directorys(
     assert '--params-file' in spec.argv and str(tmp_path / 'cfg' / 'p.yaml') in spec.argv
     assert warnings == [f'[WARNING] [x-1]: Parameter file path is not a file: cfg/no.yaml '
                         f'({tmp_path / "cfg" / "no.yaml"})']
+
+
+MASK = python('import signal as s\nprint(s.SIGINT in s.pthread_sigmask(s.SIG_BLOCK, []))')
+
+
+@pytest.mark.parametrize('hold', [True, False])
+def test_a_child_that_releases_sigint_starts_with_it_held(hold: bool) -> None:
+    out = LineStream()
+    assert LaunchRunner([ProcessSpec('mask-1', MASK, hold_sigint=hold)], out, LineStream()
+                        ).run() == 0
+    assert out.wait_for('[mask-1] ') == f'[mask-1] {hold}'
+    # The launcher's own mask is back as it was.
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+
+
+def test_plan_processes_holds_sigint_only_for_our_guarded_commands() -> None:
+    text = ('launch:\n- node: {pkg: worm_sim, exec: twin}\n- node: {pkg: worm_sim, exec: nope}\n'
+            '- executable: {cmd: sleep 1}\n')
+    specs = plan_processes(parse_launch(text, {}))
+    assert [s.hold_sigint for s in specs] == [True, True, False]
+
+
+@pytest.mark.parametrize('delay', [0.0, 0.002, 0.01, 0.03])
+def test_a_sigint_during_pythons_own_start_up_ends_a_guarded_child_by_the_signal(
+        delay: float) -> None:
+    """
+    Without the hold, a SIGINT while site imports is a KeyboardInterrupt there.
+
+    ``Fatal Python error: init_import_site``, exit 1: seen in CI at 0.69 s into a launch.
+    """
+    from worm_cli.verbs.run import exec_command, Executable
+    argv = exec_command(Executable('sleeper', entry_point='time:sleep'), [])
+    argv[2] = argv[2].replace('sys.exit(func())', 'func(30)')
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT])
+    try:
+        proc = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+    time.sleep(delay)   # the moment of the signal, not a synchronisation
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=20)
+    assert proc.returncode == -signal.SIGINT, err
+    assert err == ''

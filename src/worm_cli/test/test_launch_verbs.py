@@ -14,7 +14,7 @@ from worm_cli.cli import build_parser
 from worm_cli.errors import LaunchError
 from worm_cli.launch.packages import find_package_prefix, find_package_share
 from worm_cli.verbs.launch import resolve_launch_file, split_launch_arguments
-from worm_cli.verbs.run import exec_command, find_executable
+from worm_cli.verbs.run import exec_command, find_executable, releases_sigint
 
 
 ECHO = textwrap.dedent(f'''\
@@ -74,6 +74,18 @@ def test_run_finds_lib_executables_and_passes_ros_args_untouched(prefix: Path) -
                       '-p', 'a:=1', '-r', '__node:=n', '--log-level', 'debug', '-h')
     assert done.returncode == 0, done.stderr
     assert done.stdout == 'args: --user --ros-args -p a:=1 -r __node:=n --log-level debug -h\n'
+
+
+def test_run_holds_sigint_across_exec_only_for_our_guarded_commands(prefix: Path) -> None:
+    # A lib executable is not ours: it starts with SIGINT free (held, it could never stop).
+    script = prefix / 'lib' / 'fake_pkg' / 'mask'
+    script.write_text(f'#!{sys.executable}\nimport signal\n'
+                      'print(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))\n')
+    script.chmod(0o755)
+    done = run_module('worm_cli', 'run', 'fake_pkg', 'mask')
+    assert (done.returncode, done.stdout) == (0, 'False\n'), done.stderr
+    assert not releases_sigint([str(script)])
+    assert releases_sigint(exec_command(find_executable('worm_cli', 'worm'), []))
 
 
 def test_cli_parser_keeps_everything_after_the_executable() -> None:

@@ -41,6 +41,9 @@ def guard_startup(already: bool = False) -> None:
     if current is signal.default_int_handler or (already and current == signal.SIG_DFL):
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         _guarded = True
+    # A starter that held SIGINT across exec (the launcher, ``worm run``) left it to us: a
+    # SIGINT that came during Python's own start-up is delivered now, at its default action.
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
 
 
 def guarded(target: str) -> Callable[[], int]:

@@ -55,6 +55,9 @@ class ProcessSpec:
     env: tuple[tuple[str, str], ...] = ()
     #: Working directory (the launcher's when None).
     cwd: str | None = None
+    #: Start it with SIGINT held: a command that releases it once it can take it
+    #: (``worm_cli.verbs.run.releases_sigint``), so no SIGINT lands in Python's own start-up.
+    hold_sigint: bool = False
 
 
 def node_command(node: NodeAction) -> list[str]:
@@ -85,6 +88,7 @@ def plan_processes(plan: LaunchPlan,
     nodes run there): it is passed as that absolute path. One that is not a file is dropped
     with a warning naming both paths, as launch_ros drops it.
     """
+    from worm_cli.verbs.run import releases_sigint
     specs = []
     for number, action in enumerate(plan.ordered(), start=1):
         if isinstance(action, ExecuteAction):
@@ -107,7 +111,8 @@ def plan_processes(plan: LaunchPlan,
             kept.append(param)
         argv = command(replace(node, parameters=tuple(kept)))
         specs.append(ProcessSpec(label, tuple(argv), node.respawn, node.respawn_delay,
-                                 node.shutdown_on_exit, node.env))
+                                 node.shutdown_on_exit, node.env,
+                                 hold_sigint=releases_sigint(argv)))
     return specs
 
 
@@ -182,6 +187,10 @@ class LaunchRunner:
         self._exits.put((child, code))
 
     def _start(self, child: _Child) -> None:
+        # The child inherits this thread's signal mask; a SIGINT to the launcher meanwhile
+        # waits for the mask's restoration below.
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT]) \
+            if child.spec.hold_sigint else None
         try:
             proc = subprocess.Popen(child.spec.argv, stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
@@ -193,6 +202,9 @@ class LaunchRunner:
             self.failed.append(child.spec.label)
             self._stop = True
             return
+        finally:
+            if held is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
         child.proc, child.restart_at = proc, None
         assert proc.stdout is not None and proc.stderr is not None
         child.readers = [threading.Thread(target=self._relay, args=(child, pipe, stream),
@@ -244,8 +256,7 @@ class LaunchRunner:
     def _send(self, sig: int) -> None:
         self._sent.add(sig)
         for child in self._running():
-            if child.proc is None:      # a signal while the launch still starts its children
-                continue
+            assert child.proc is not None   # _shutdown marked the unstarted ones done
             try:
                 os.killpg(child.proc.pid, sig)
             except ProcessLookupError:
@@ -267,7 +278,9 @@ class LaunchRunner:
 
     def _shutdown(self) -> None:
         for child in self._children:
-            if child.restart_at is not None:
+            # One waiting to respawn, or not started yet (a signal while the launch starts
+            # its children), has nothing to stop and is not waited for.
+            if child.restart_at is not None or child.proc is None:
                 child.restart_at, child.done = None, True
         for sig, timeout in ((signal.SIGINT, self._timeouts[0]),
                              (signal.SIGTERM, self._timeouts[1]), (signal.SIGKILL, 5.0)):

@@ -73,8 +73,9 @@ DISCOVERY_S = {'dds': 5.0, 'rclpy': 5.0}
 #: How long a node in the graph has to offer its parameter services and answer [s].
 SERVICE_TIMEOUT_S = 10.0
 #: Longest sleep of the discovery wait on the built-in runtime, whose graph events do not
-#: include a node's announcement (``ros_discovery_info``), only its endpoints [s].
-_DISCOVERY_POLL_S = 0.25
+#: include a node's announcement (``ros_discovery_info``), only its endpoints [s]. At 0.25 s
+#: these looks took 1.25 % of a core in a loaded CI run (tests/test_waiting_verbs.py: < 1 %).
+_DISCOVERY_POLL_S = 0.5
 #: How many nodes a "not found" names at most.
 _NODES_SHOWN = 12
 

@@ -11,10 +11,12 @@ normalised, so ``worm_driver`` and ``worm-driver`` both work), else an executabl
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import metadata
 import os
 from pathlib import Path
+import signal
 import sys
 
 from worm_cli.errors import LaunchError, UsageError
@@ -22,7 +24,7 @@ from worm_cli.launch.packages import ament_prefixes
 
 
 __all__ = ['register', 'main', 'Executable', 'find_executable', 'list_executables',
-           'exec_command']
+           'exec_command', 'releases_sigint', 'GUARD_PREFIX']
 
 
 @dataclass(frozen=True)
@@ -80,6 +82,28 @@ def find_executable(package: str, executable: str) -> Executable:
                       f'available: {available}')
 
 
+#: The first statements of an entry point's ``python -c`` line: SIGINT at its default action,
+#: then released, if its starter held it (see :func:`releases_sigint`).
+GUARD_PREFIX = ('import signal; signal.signal(signal.SIGINT, signal.SIG_DFL); '
+                'signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]); ')
+
+
+def releases_sigint(argv: Sequence[str]) -> bool:
+    """
+    Whether the command ``argv`` releases a SIGINT held (blocked) by the process that starts it.
+
+    Python raises KeyboardInterrupt from its own start-up on (site, ``.pth`` files), before any
+    line of ours; a SIGINT held across ``exec`` waits instead, until the guard has put SIGINT
+    at its default action and releases it, and then ends the process by the signal. Our entry
+    points' ``python -c`` lines and ``python -m worm_cli`` do so; other executables may not,
+    and are started with SIGINT free.
+    """
+    if len(argv) < 3 or argv[0] != sys.executable:
+        return False
+    return (argv[1] == '-c' and argv[2].startswith(GUARD_PREFIX)) or \
+        tuple(argv[1:3]) == ('-m', 'worm_cli')
+
+
 def exec_command(found: Executable, args: list[str]) -> list[str]:
     """Command line running ``found`` with ``args`` (``python -c …`` for an entry point)."""
     if found.path is not None:
@@ -88,8 +112,8 @@ def exec_command(found: Executable, args: list[str]) -> list[str]:
     module, _, attr = found.entry_point.partition(':')
     attr = attr.split('[')[0].strip()
     # The start-up guard first: a signal while the node's modules import ends it quietly.
-    code = ('import signal; signal.signal(signal.SIGINT, signal.SIG_DFL); '
-            'from worm_common.startup import guard_startup; guard_startup(already=True); '
+    code = (GUARD_PREFIX + 'from worm_common.startup import guard_startup; '
+            'guard_startup(already=True); '
             'import functools, sys; from importlib import import_module; '
             f'func = functools.reduce(getattr, {attr.split(".")!r}, '
             f'import_module({module.strip()!r})); '
@@ -105,7 +129,14 @@ def _run(args: argparse.Namespace) -> int:
     argv = exec_command(found, [*args.argv, *getattr(args, 'extra', [])])
     sys.stdout.flush()
     sys.stderr.flush()
-    os.execv(argv[0], argv)
+    held = releases_sigint(argv)
+    if held:   # held across exec, released by the guard (see releases_sigint)
+        signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT])
+    try:
+        os.execv(argv[0], argv)
+    finally:   # reached only if exec failed
+        if held:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
     return 0  # not reached
 
 

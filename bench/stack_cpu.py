@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 from pathlib import Path
+import re
 import subprocess
 import sys
 import tempfile
@@ -160,6 +161,19 @@ def startup_floor(env: dict[str, str]) -> dict[str, float]:
     return {'wall_s': time.monotonic() - t0, 'cpu_s': usage}
 
 
+#: A node's start-up line in the launch log: its wall-clock stamp and name.
+_UP_LINE = re.compile(r'\[(\d+\.\d+)\] \[worm\.(\w+)\]: (\w+) up\b')
+
+
+def nodes_up(log: Path, launch: tuple[float, float] | None) -> float | None:
+    """Seconds from the launch's start to the last of the nodes' ``<node> up`` lines."""
+    if launch is None or not log.exists():
+        return None
+    stamps = [float(m.group(1)) for m in _UP_LINE.finditer(log.read_text(errors='replace'))
+              if m.group(2) == m.group(3)]
+    return max(stamps) - launch[1] if stamps else None
+
+
 # --- the stack ---------------------------------------------------------------------------
 class Demo:
     """``worm demo`` as a child: its lines with their times, /proc samples of its tree."""
@@ -185,8 +199,8 @@ class Demo:
         assert self.proc.stdout is not None
         for line in self.proc.stdout:
             self.lines.append(line)
-            for key, text in (('up', 'system up'), ('gait', '[demo] gait: '),
-                              ('stopped', 'launch stopped')):
+            for key, text in (('launch', '[demo] starting: worm launch'), ('up', 'system up'),
+                              ('gait', '[demo] gait: '), ('stopped', 'launch stopped')):
                 if text in line and key not in self.marks:
                     if key == 'gait' and 'cycles, step' not in line:
                         continue
@@ -240,7 +254,9 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
         'load': load, 'cycles': cycles,
         'out': str(out / 'demo'),
         'whole': {**whole, 'cores': whole['cpu_s'] / whole['wall_s']},
-        'system_up_s': demo.up_s, 'startup_floor': floor,
+        'system_up_s': demo.up_s, 'nodes_up_s': nodes_up(out / 'demo' / 'launch.log',
+                                                         demo.marks.get('launch')),
+        'startup_floor': floor,
         'startup_cpu_s': sum(p.cpu_between(0.0, demo.marks['up'][0])
                              for p in demo.tree.procs.values()) if 'up' in demo.marks else None,
         'gait_s': g1 - g0,

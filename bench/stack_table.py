@@ -7,6 +7,8 @@ from typing import Any
 from worm_sim.config import TwinConfig
 
 
+#: Issue 22's goal: the system up within this many start-up floors of the same run.
+UP_FLOOR_RATIO = 1.5
 #: Configured rates [Hz] of the topics the targets name: the twin node's default publish rate,
 #: the bus node's 50 Hz cycle.
 RATES = {'/worm/twin/joint_states': TwinConfig().publish_rate, '/worm/joint_states': 50.0}
@@ -52,10 +54,15 @@ def print_run(run: dict[str, Any], pair: float) -> None:
     for topic, want in RATES.items():
         got = run['rates_hz'].get(topic, 0.0)
         _row(f'rate {topic}', f'{got:.1f} Hz', f'>= 95 % of {want:g}', got >= 0.95 * want)
-    up = run['system_up_s']
-    _row('system up (launch to ready)', f'{up:.1f} s' if up else '-', '< 3 s',
-         up is not None and up < 3)
-    floor = run['startup_floor']
+    up, floor = run['system_up_s'], run['startup_floor']
+    limit = UP_FLOOR_RATIO * floor['wall_s']
+    _row('system up (launch to ready: data flowing, the recorder subscribed)',
+         f'{up:.1f} s ({up / floor["wall_s"]:.1f}x floor)' if up else '-',
+         f'<= {UP_FLOOR_RATIO:g}x floor', up is not None and up <= limit)
+    nodes = run.get('nodes_up_s')
+    if nodes is not None:
+        _row("nodes up (launch to the last node's 'up' line)",
+             f'{nodes:.1f} s ({nodes / floor["wall_s"]:.1f}x floor)', '', None)
     _row('start-up floor: the 8 processes only starting Python and importing their libraries',
          f'{floor["wall_s"]:.1f} s ({floor["cpu_s"]:.1f} s CPU)', '', None)
     if run.get('startup_cpu_s') is not None:

@@ -15,6 +15,7 @@ import time
 from typing import Any, Callable
 
 from worm_common import messages, ros
+from worm_common.diagnostics import publishers_over
 from worm_common.stamps import stamp_seconds
 
 
@@ -101,9 +102,8 @@ class DemoMonitor(ros.Node):
 
     def crowded_topics(self, more_than: int) -> dict[str, int]:
         """The SOLE_TOPICS with more than ``more_than`` publishers: resolved topic -> count."""
-        counts = {t: int(self.count_publishers(t))
-                  for t in (self.resolve_topic_name(s) for s in SOLE_TOPICS)}
-        found = {t: n for t, n in counts.items() if n > more_than}
+        found = publishers_over(self, {self.resolve_topic_name(t): more_than
+                                       for t in SOLE_TOPICS})
         if more_than >= 1:
             self.crowded.update(found)
         return found

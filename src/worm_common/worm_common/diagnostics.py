@@ -21,7 +21,8 @@ from typing import Any
 from worm_description.health import Health, Level
 
 
-__all__ = ['Diagnostics', 'SHARED_TOPICS', 'diagnostic_array', 'other_publishers']
+__all__ = ['Diagnostics', 'SHARED_TOPICS', 'diagnostic_array', 'other_publishers',
+           'publishers_over']
 
 #: Topics many nodes publish by design.
 SHARED_TOPICS = frozenset({'/diagnostics', '/tf', '/tf_static', '/rosout', '/parameter_events',
@@ -46,6 +47,12 @@ def diagnostic_array(healths: Iterable[Health], stamp: Any, prefix: str = '') ->
     return array
 
 
+def publishers_over(node: Any, limits: dict[str, int]) -> dict[str, int]:
+    """The topics of ``limits`` that ``node`` sees more publishers of: topic -> count."""
+    counts = {topic: int(node.count_publishers(topic)) for topic in limits}
+    return {topic: n for topic, n in counts.items() if n > limits[topic]}
+
+
 def other_publishers(node: Any) -> dict[str, int]:
     """The node's own output topics that have more publishers than the node's: topic -> count."""
     mine: dict[str, int] = {}
@@ -53,8 +60,7 @@ def other_publishers(node: Any) -> dict[str, int]:
         topic = publisher.topic_name
         if topic not in SHARED_TOPICS:
             mine[topic] = mine.get(topic, 0) + 1
-    counts = {topic: int(node.count_publishers(topic)) for topic in mine}
-    return {topic: n for topic, n in counts.items() if n > mine[topic]}
+    return publishers_over(node, mine)
 
 
 def sole_publisher_health(others: dict[str, int], node_name: str) -> Health:

@@ -12,6 +12,7 @@ from collections import defaultdict
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
+import re
 import time
 
 
@@ -59,7 +60,9 @@ def _name(pid: int) -> str:
         if args[:1] == ['-m'] and len(args) > 1:
             args = args[1:]
         elif args[:1] == ['-c']:
-            return 'python -c'
+            # Our launcher's form of an entry point (worm_cli.verbs.run): its script name.
+            named = re.search(r"sys\.argv\[0\] = '([^']+)'", args[1] if len(args) > 1 else '')
+            return named.group(1) if named else 'python -c'
     if not args:
         return comm
     head = Path(args[0]).name

@@ -14,7 +14,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    package_data={package_name: ['py.typed']},
+    package_data={package_name: ['py.typed', 'fastdds_discovery.xml']},
     # The runtime is rclpy (a ROS 2 install, or PyPI's wheels) or, where it is missing, the
     # built-in one: extra dds (worm_dds, which brings cyclonedds).
     install_requires=['worm_description'],

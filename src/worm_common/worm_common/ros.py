@@ -234,13 +234,17 @@ else:
              signal_handler_options: Any = None) -> None:
         """``rclpy.init``, with SIGINT's KeyboardInterrupt back first (worm_common.startup).
 
+        Fast DDS gets our discovery profile where the user names none (worm_common.fastdds).
+
         rclpy's handler chains to the handler it finds; the start-up guard's SIG_DFL would
         leave SIGINT without its KeyboardInterrupt.
         """
         import rclpy
 
+        from worm_common.fastdds import use_discovery_profile
         from worm_common.startup import restore_keyboard_interrupt
         restore_keyboard_interrupt()
+        use_discovery_profile(os.environ)
         _quiet_half_built_executors()
         # A node built while a signal shuts the context down: rclpy warns that it cannot
         # finalize the rosout publisher it never finished; nothing was lost (the verb stops).

@@ -1,0 +1,52 @@
+"""
+The Fast DDS discovery profile our processes bring under rclpy, unless the user has their own.
+
+Fast DDS (Jazzy's default RMW) announces a new participant 5 times, 0.1 s apart, then every 3 s.
+A process that starts after that first half second learns of the participants already running
+only at their next announcement: ``worm demo``'s eight processes start over about 2 s on two
+cores, and each pair that missed the other's burst waited up to 3 s more (bench/stack_cpu.py:
+the recorder saw the nodes' publishers ~3 s after the nodes were up). The profile announces a
+new participant every 0.1 s for its first 5 s and every 1 s after, so processes that start
+together find each other at once, and a tool started later within about 1 s. Nothing else of
+Fast DDS's defaults changes, and participants with or without the profile interoperate
+(announcements only decide when they meet).
+
+It applies when the RMW is Fast DDS (``RMW_IMPLEMENTATION`` unset or rmw_fastrtps_*) and no
+profile file is named (``FASTRTPS_DEFAULT_PROFILES_FILE`` or ``FASTDDS_DEFAULT_PROFILES_FILE``);
+``WORM_FASTDDS_PROFILE=0`` leaves Fast DDS at its own defaults. ``ros.init`` applies it, before
+rclpy creates the participant.
+"""
+
+from __future__ import annotations
+
+from collections.abc import MutableMapping
+from pathlib import Path
+
+
+__all__ = ['PROFILE', 'discovery_profile', 'use_discovery_profile']
+
+#: The profile file, shipped with the package (its comment and the tests give its values).
+PROFILE = Path(__file__).with_name('fastdds_discovery.xml')
+
+#: The variables that name a profile file: Fast DDS reads either.
+PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
+
+
+def discovery_profile(env: MutableMapping[str, str]) -> Path | None:
+    """The profile to name in ``env`` for this process, or None (not Fast DDS, or the user's)."""
+    if env.get('WORM_FASTDDS_PROFILE', '1').strip() == '0':
+        return None
+    rmw = env.get('RMW_IMPLEMENTATION', '').strip()
+    if rmw and not rmw.startswith('rmw_fastrtps'):
+        return None
+    if any(env.get(name, '').strip() for name in PROFILE_VARIABLES):
+        return None
+    return PROFILE
+
+
+def use_discovery_profile(env: MutableMapping[str, str]) -> Path | None:
+    """Name our profile in ``env`` (``os.environ``: before rclpy.init) where it applies."""
+    profile = discovery_profile(env)
+    if profile is not None:
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
+    return profile

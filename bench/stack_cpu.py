@@ -263,7 +263,9 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
         'gait_cpu_percent': {k: 100 * v / (g1 - g0) for k, v in sorted(cpu.items())},
     }
     result['gait_cpu_percent_total'] = sum(result['gait_cpu_percent'].values())
+    up = demo.marks['up'][0] if 'up' in demo.marks else None
     result['processes'] = [{'pid': p.pid, 'name': p.name, 'cpu_s': p.samples[-1][1],
+                            'startup_cpu_s': p.cpu_between(0.0, up) if up else None,
                             'gait_cpu_s': p.cpu_between(g0, g1)}
                            for p in demo.tree.procs.values()]
     result.update(bag_figures(out / 'demo' / 'bag', w0, w1))

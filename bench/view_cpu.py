@@ -10,6 +10,10 @@ client (foxglove.sdk.v1, websockets) that subscribes to every channel the view a
 counts what it receives. The view's process is sampled from /proc; its CPU is taken over the
 gait (the demo's ``[demo] gait:`` line to ``launch stopped``), as a percentage of one core, with
 the client's message rates over the same interval. Target (docs/view.md): <= 5 % of a core.
+
+In the same run, beside the view, the floor: bench/topic_sink.py, a node on the same runtime
+that subscribes raw to the same topics and only counts them (what receiving those messages in
+Python costs, before the view's own work), sampled over the same interval.
 """
 
 from __future__ import annotations
@@ -100,6 +104,10 @@ def main() -> int:
                              '-p', 'port:=0'], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     tree = ProcessTree(view.pid)
+    sink = subprocess.Popen([sys.executable, str(Path(__file__).with_name('topic_sink.py'))],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    sink_tree = ProcessTree(sink.pid)
     lines: list[str] = []
     up = threading.Event()
     url: list[str] = []
@@ -118,6 +126,7 @@ def main() -> int:
     def sample() -> None:
         while not sampling.wait(args.period):
             tree.sample()
+            sink_tree.sample()
     threading.Thread(target=sample, daemon=True).start()
     try:
         if not up.wait(30):
@@ -129,18 +138,23 @@ def main() -> int:
         demo = Demo(args.cycles, out / 'demo', env, args.period)
         whole = demo.wait(timeout=60 + 10 * args.cycles)
         tree.sample()
+        sink_tree.sample()
         client.stop.set()
         client.join(timeout=5)
     finally:
         sampling.set()
-        view.terminate()
+        for proc in (view, sink):
+            proc.terminate()
         view.wait(timeout=20)
+        sink_out = sink.communicate(timeout=20)[0]
     if whole['exit'] != 0 or 'gait' not in demo.marks or 'stopped' not in demo.marks:
         print(f'worm demo exited {whole["exit"]}:\n' + ''.join(demo.lines[-20:]),
               file=sys.stderr)
         return 1
     (g0, _), (g1, _) = demo.marks['gait'], demo.marks['stopped']
     view_cpu = sum(p.cpu_between(g0, g1) for p in tree.procs.values())
+    sink_cpu = sum(p.cpu_between(g0, g1) for p in sink_tree.procs.values())
+    sink_said = re.search(r'sink received (\d+) messages on (\d+) topics', sink_out)
     stack_cpu = sum(demo.tree.by_name(g0, g1).values())
     rates = {topic: sum(g0 <= t <= g1 for t in times) / (g1 - g0)
              for topic, times in sorted(client.received.items())}
@@ -148,6 +162,8 @@ def main() -> int:
         'runtime': env.get('WORM_RUNTIME', 'default'), 'cycles': args.cycles,
         'gait_s': g1 - g0, 'view_cpu_percent': 100 * view_cpu / (g1 - g0),
         'stack_cpu_percent': 100 * stack_cpu / (g1 - g0),
+        'floor_cpu_percent': 100 * sink_cpu / (g1 - g0),
+        'floor_topics': int(sink_said.group(2)) if sink_said else None,
         'view_processes': sorted({p.name for p in tree.procs.values()}),
         'client_rates_hz': rates, 'client_messages_per_s': sum(rates.values()),
         'client_error': client.error, 'demo_out': str(out / 'demo'),
@@ -160,6 +176,10 @@ def main() -> int:
     print(f'view CPU during the gait: {result["view_cpu_percent"]:.1f} % of a core '
           f'(target <= {TARGET_PERCENT:g} %); the rest of the stack: '
           f'{result["stack_cpu_percent"]:.0f} %')
+    print(f'floor in the same run, a node only receiving the same topics raw '
+          f'(bench/topic_sink.py, {result["floor_topics"]} topics): '
+          f'{result["floor_cpu_percent"]:.1f} % of a core; the view above it: '
+          f'{result["view_cpu_percent"] - result["floor_cpu_percent"]:.1f} points')
     print(f'client received {result["client_messages_per_s"]:.0f} messages/s:')
     for topic, rate in rates.items():
         print(f'  {topic:32} {rate:6.1f} Hz')

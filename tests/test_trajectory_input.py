@@ -31,10 +31,14 @@ def start_nodes(procs: ProcessGroup, *setpoint_params: str) -> tuple[Proc, Proc]
     return ctl, echo
 
 
+def start_publisher(procs: ProcessGroup, name: str, trajectory: dict[str, Any]) -> Proc:
+    return procs.worm(name, 'topic', 'pub', '--once', '--max-wait-time-secs', '20',
+                      'joint_trajectory', 'trajectory_msgs/msg/JointTrajectory',
+                      json.dumps(trajectory).replace('NaN', '.nan').replace('Infinity', '.inf'))
+
+
 def publish(procs: ProcessGroup, name: str, trajectory: dict[str, Any]) -> None:
-    pub = procs.worm(name, 'topic', 'pub', '--once', '--max-wait-time-secs', '20',
-                     'joint_trajectory', 'trajectory_msgs/msg/JointTrajectory',
-                     json.dumps(trajectory).replace('NaN', '.nan').replace('Infinity', '.inf'))
+    pub = start_publisher(procs, name, trajectory)
     assert pub.wait(30.0) == 0, pub.output
 
 
@@ -112,8 +116,12 @@ def test_bad_trajectories_are_refused_with_the_reason(procs: ProcessGroup) -> No
         ({'joint_names': ['joint_1'], 'points': [point(0.5, [0.1], velocities=[0.0, 0.0])]},
          r'point 0: 2 velocities for 1 joint names'),
     ]
-    for i, (trajectory, reason) in enumerate(bad):
-        publish(procs, f'bad{i}', trajectory)
+    # One publisher per bad trajectory, all at once (each refusal is its own message; the
+    # order they arrive in does not matter).
+    pubs = [start_publisher(procs, f'bad{i}', t) for i, (t, _) in enumerate(bad)]
+    for pub in pubs:
+        assert pub.wait(60.0) == 0, pub.output
+    for _, reason in bad:
         ctl.wait_for(rf'WARN.*refused a joint_trajectory message: {reason}')
     diag = wait_record(echo, '/diagnostics', lambda r: r['name'].endswith('joint control')
                        and int(r['values']['refused trajectories']) == len(bad), after=line)

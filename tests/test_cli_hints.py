@@ -88,8 +88,9 @@ def test_topic_info_shows_two_systems_publishing_one_topic(procs: ProcessGroup) 
     procs.python('twin talker', NODES / 'talker.py', '--ros-args', '-p', 'reliable:=false',
                  '-p', 'rate:=5.0').wait_for('talker up')
     procs.python('listener', NODES / 'listener.py').wait_for('listener up')
-    # --wait 6: on a loaded machine Fast DDS (rclpy) took over 3 s to show the second talker.
-    info = procs.worm('info', 'topic', 'info', 'joint_states', '--wait', '6')
+    # --wait 3: at Fast DDS's own discovery defaults a loaded machine took over 3 s to show
+    # the second talker; worm_common's profile (worm_common.fastdds) announces every 0.1 s.
+    info = procs.worm('info', 'topic', 'info', 'joint_states', '--wait', '3')
     assert info.wait(30) == 0, info.output
     pubs = info.lines.index('Publisher count: 2')
     subs = info.lines.index('Subscription count: 1')
@@ -102,7 +103,7 @@ def test_topic_info_shows_two_systems_publishing_one_topic(procs: ProcessGroup) 
     assert info.lines[pubs + 3].startswith('note: publishers of the same node name in more '
                                            'than one participant (/talker in 2)')
     assert info.lines[subs + 1].startswith('  /listener [sensor_msgs/msg/JointState] RELIABLE')
-    verbose = procs.worm('info -v', 'topic', 'info', '-v', '/joint_states', '--wait', '6')
+    verbose = procs.worm('info -v', 'topic', 'info', '-v', '/joint_states', '--wait', '3')
     assert verbose.wait(30) == 0, verbose.output
     assert verbose.lines.count('Node name: talker') == 2, verbose.output
     assert verbose.lines.count('Endpoint type: PUBLISHER') == 2

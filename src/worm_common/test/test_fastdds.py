@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from worm_common.fastdds import discovery_profile, PROFILE, use_discovery_profile
+from worm_common.fastdds import describe, discovery_profile, PROFILE, use_discovery_profile
 
 
 def test_the_profile_applies_to_fast_dds_only_and_never_over_the_users() -> None:
@@ -48,3 +48,16 @@ def test_the_shipped_profile_is_the_default_one_with_the_announcements_documente
     # Only the announcements differ from Fast DDS's defaults.
     assert [child.tag.split('}')[1] for child in config] == ['initialAnnouncements',
                                                              'leaseAnnouncement']
+
+
+def test_describe_says_whose_profile_a_process_gets() -> None:
+    assert describe({}) == f"{PROFILE} (worm_common's discovery profile)"
+    assert describe({'FASTDDS_DEFAULT_PROFILES_FILE': '/mine.xml'}) == \
+        '/mine.xml (yours, from FASTDDS_DEFAULT_PROFILES_FILE)'
+    ours = {'FASTRTPS_DEFAULT_PROFILES_FILE': str(PROFILE)}
+    assert describe(ours).endswith("(worm_common's discovery profile, "
+                                   "from FASTRTPS_DEFAULT_PROFILES_FILE)")
+    assert describe({'WORM_FASTDDS_PROFILE': '0'}) == \
+        "Fast DDS's defaults (WORM_FASTDDS_PROFILE=0)"
+    assert describe({'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}) == \
+        'none of ours (rmw_cyclonedds_cpp is not Fast DDS)'

@@ -23,7 +23,7 @@ from collections.abc import MutableMapping
 from pathlib import Path
 
 
-__all__ = ['PROFILE', 'discovery_profile', 'use_discovery_profile']
+__all__ = ['PROFILE', 'describe', 'discovery_profile', 'use_discovery_profile']
 
 #: The profile file, shipped with the package (its comment and the tests give its values).
 PROFILE = Path(__file__).with_name('fastdds_discovery.xml')
@@ -50,3 +50,18 @@ def use_discovery_profile(env: MutableMapping[str, str]) -> Path | None:
     if profile is not None:
         env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
     return profile
+
+
+def describe(env: MutableMapping[str, str]) -> str:
+    """What a process started with ``env`` gives Fast DDS as its profile, in words."""
+    rmw = env.get('RMW_IMPLEMENTATION', '').strip()
+    if rmw and not rmw.startswith('rmw_fastrtps'):
+        return f'none of ours ({rmw} is not Fast DDS)'
+    if env.get('WORM_FASTDDS_PROFILE', '1').strip() == '0':
+        return "Fast DDS's defaults (WORM_FASTDDS_PROFILE=0)"
+    for name in PROFILE_VARIABLES:
+        named = env.get(name, '').strip()
+        if named:
+            whose = "worm_common's discovery profile" if named == str(PROFILE) else 'yours'
+            return f'{named} ({whose}, from {name})'
+    return f"{PROFILE} (worm_common's discovery profile)"

@@ -23,7 +23,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``worm doctor``."""
     parser = sub.add_parser('doctor', help='the runtime, its version and RMW, and why')
     parser.add_argument('--json', action='store_true',
-                        help='one JSON object: runtime, version, rmw, executor, chosen_by')
+                        help='one JSON object: runtime, version, rmw, executor, chosen_by '
+                             '(and fastdds_profile under rclpy)')
     parser.set_defaults(func=_doctor)
 
 
@@ -57,8 +58,12 @@ def _doctor(args: argparse.Namespace) -> int:
                   'runtime)')
     else:
         chosen = str(ros.rclpy_missing())
+    extra: dict[str, str] = {}
+    if ros.BACKEND == 'rclpy':
+        from worm_common.fastdds import describe
+        extra['fastdds_profile'] = describe(os.environ)
     if args.json:
-        print(json.dumps({**info, 'executor': executor, 'chosen_by': chosen}))
+        print(json.dumps({**info, 'executor': executor, 'chosen_by': chosen, **extra}))
         return 0
     print(f'runtime: {info["runtime"]} {info["version"]}')
     print(f'rmw: {info["rmw"]}')
@@ -67,4 +72,6 @@ def _doctor(args: argparse.Namespace) -> int:
           f'{platform.system()} {platform.machine()}')
     print(f'chosen by: {chosen}')
     print(f'ROS_DOMAIN_ID: {os.environ.get("ROS_DOMAIN_ID", "0 (unset)")}')
+    if 'fastdds_profile' in extra:
+        print(f'Fast DDS profile: {extra["fastdds_profile"]}')
     return 0

@@ -1,4 +1,4 @@
-"""The packages install with plain pip, and the .msg files travel with worm_dds."""
+"""The packages install with plain pip; data files travel in their wheels."""
 
 from __future__ import annotations
 
@@ -23,6 +23,16 @@ def test_worm_dds_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> Non
     expected = sorted(p.name for kind in ('msg', 'action')
                       for p in (ROOT / 'src' / 'worm_msgs' / kind).glob(f'*.{kind}'))
     assert msgs == expected
+
+
+def test_worm_common_wheel_carries_its_fast_dds_profile(tmp_path: Path) -> None:
+    result = subprocess.run(
+        [sys.executable, '-m', 'pip', 'wheel', '--no-deps', '-q',
+         '-w', str(tmp_path), str(ROOT / 'src' / 'worm_common')],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    wheel = next(tmp_path.glob('worm_common-*.whl'))
+    assert 'worm_common/fastdds_discovery.xml' in zipfile.ZipFile(wheel).namelist()
 
 
 def test_every_python_package_declares_its_ament_index_marker() -> None:

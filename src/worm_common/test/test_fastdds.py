@@ -7,6 +7,10 @@ import xml.etree.ElementTree as ET
 from worm_common.fastdds import describe, discovery_profile, PROFILE, use_discovery_profile
 
 
+#: The XML namespace of Fast DDS profiles.
+NS = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+
+
 def test_the_profile_applies_to_fast_dds_only_and_never_over_the_users() -> None:
     assert discovery_profile({}) == PROFILE
     assert discovery_profile({'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp'}) == PROFILE
@@ -29,22 +33,20 @@ def test_use_names_the_file_in_the_environment_once() -> None:
 
 def _seconds(node: ET.Element | None) -> float:
     assert node is not None
-    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
-    sec, nanosec = node.findtext('d:sec', '0', ns), node.findtext('d:nanosec', '0', ns)
+    sec, nanosec = node.findtext('d:sec', '0', NS), node.findtext('d:nanosec', '0', NS)
     return float(sec) + float(nanosec) / 1e9
 
 
 def test_the_shipped_profile_is_the_default_one_with_the_announcements_documented() -> None:
-    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
-    participant = ET.parse(PROFILE).getroot().find('d:profiles/d:participant', ns)
+    participant = ET.parse(PROFILE).getroot().find('d:profiles/d:participant', NS)
     assert participant is not None and participant.get('is_default_profile') == 'true'
-    config = participant.find('d:rtps/d:builtin/d:discovery_config', ns)
+    config = participant.find('d:rtps/d:builtin/d:discovery_config', NS)
     assert config is not None
-    burst = config.find('d:initialAnnouncements', ns)
+    burst = config.find('d:initialAnnouncements', NS)
     assert burst is not None
-    count = int(burst.findtext('d:count', '0', ns))
-    assert (count, _seconds(burst.find('d:period', ns))) == (50, 0.1)    # 5 s, every 0.1 s
-    assert _seconds(config.find('d:leaseAnnouncement', ns)) == 1.0
+    count = int(burst.findtext('d:count', '0', NS))
+    assert (count, _seconds(burst.find('d:period', NS))) == (50, 0.1)    # 5 s, every 0.1 s
+    assert _seconds(config.find('d:leaseAnnouncement', NS)) == 1.0
     # Only the announcements differ from Fast DDS's defaults.
     assert [child.tag.split('}')[1] for child in config] == ['initialAnnouncements',
                                                              'leaseAnnouncement']

@@ -32,14 +32,28 @@ PROFILE = Path(__file__).with_name('fastdds_discovery.xml')
 PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
 
 
-def discovery_profile(env: MutableMapping[str, str]) -> Path | None:
-    """The profile to name in ``env`` for this process, or None (not Fast DDS, or the user's)."""
-    if env.get('WORM_FASTDDS_PROFILE', '1').strip() == '0':
-        return None
+def _left_out(env: MutableMapping[str, str]) -> str | None:
+    """Why no profile of ours applies under ``env`` at all (not Fast DDS, turned off), or None."""
     rmw = env.get('RMW_IMPLEMENTATION', '').strip()
     if rmw and not rmw.startswith('rmw_fastrtps'):
-        return None
-    if any(env.get(name, '').strip() for name in PROFILE_VARIABLES):
+        return f'none of ours ({rmw} is not Fast DDS)'
+    if env.get('WORM_FASTDDS_PROFILE', '1').strip() == '0':
+        return "Fast DDS's defaults (WORM_FASTDDS_PROFILE=0)"
+    return None
+
+
+def _named(env: MutableMapping[str, str]) -> tuple[str, str] | None:
+    """The (variable, file) that names a profile file in ``env``, or None."""
+    for name in PROFILE_VARIABLES:
+        named = env.get(name, '').strip()
+        if named:
+            return name, named
+    return None
+
+
+def discovery_profile(env: MutableMapping[str, str]) -> Path | None:
+    """The profile to name in ``env`` for this process, or None (not Fast DDS, or the user's)."""
+    if _left_out(env) is not None or _named(env) is not None:
         return None
     return PROFILE
 
@@ -54,14 +68,12 @@ def use_discovery_profile(env: MutableMapping[str, str]) -> Path | None:
 
 def describe(env: MutableMapping[str, str]) -> str:
     """What a process started with ``env`` gives Fast DDS as its profile, in words."""
-    rmw = env.get('RMW_IMPLEMENTATION', '').strip()
-    if rmw and not rmw.startswith('rmw_fastrtps'):
-        return f'none of ours ({rmw} is not Fast DDS)'
-    if env.get('WORM_FASTDDS_PROFILE', '1').strip() == '0':
-        return "Fast DDS's defaults (WORM_FASTDDS_PROFILE=0)"
-    for name in PROFILE_VARIABLES:
-        named = env.get(name, '').strip()
-        if named:
-            whose = "worm_common's discovery profile" if named == str(PROFILE) else 'yours'
-            return f'{named} ({whose}, from {name})'
+    left_out = _left_out(env)
+    if left_out is not None:
+        return left_out
+    named = _named(env)
+    if named is not None:
+        name, path = named
+        whose = "worm_common's discovery profile" if path == str(PROFILE) else 'yours'
+        return f'{path} ({whose}, from {name})'
     return f"{PROFILE} (worm_common's discovery profile)"

@@ -11,14 +11,18 @@ import zipfile
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_worm_dds_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> None:
+def wheel_contents(package: str, folder: Path) -> list[str]:
+    """The file names in a wheel of ``src/<package>`` built into ``folder``."""
     result = subprocess.run(
         [sys.executable, '-m', 'pip', 'wheel', '--no-deps', '-q',
-         '-w', str(tmp_path), str(ROOT / 'src' / 'worm_dds')],
+         '-w', str(folder), str(ROOT / 'src' / package)],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    wheel = next(tmp_path.glob('worm_dds-*.whl'))
-    names = zipfile.ZipFile(wheel).namelist()
+    return zipfile.ZipFile(next(folder.glob(f'{package}-*.whl'))).namelist()
+
+
+def test_worm_dds_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> None:
+    names = wheel_contents('worm_dds', tmp_path)
     msgs = sorted(Path(n).name for n in names if n.startswith('worm_dds/interfaces/'))
     expected = sorted(p.name for kind in ('msg', 'action')
                       for p in (ROOT / 'src' / 'worm_msgs' / kind).glob(f'*.{kind}'))
@@ -26,13 +30,7 @@ def test_worm_dds_wheel_carries_the_worm_msgs_definitions(tmp_path: Path) -> Non
 
 
 def test_worm_common_wheel_carries_its_fast_dds_profile(tmp_path: Path) -> None:
-    result = subprocess.run(
-        [sys.executable, '-m', 'pip', 'wheel', '--no-deps', '-q',
-         '-w', str(tmp_path), str(ROOT / 'src' / 'worm_common')],
-        capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr
-    wheel = next(tmp_path.glob('worm_common-*.whl'))
-    assert 'worm_common/fastdds_discovery.xml' in zipfile.ZipFile(wheel).namelist()
+    assert 'worm_common/fastdds_discovery.xml' in wheel_contents('worm_common', tmp_path)
 
 
 def test_every_python_package_declares_its_ament_index_marker() -> None:

@@ -83,9 +83,10 @@ def find_executable(package: str, executable: str) -> Executable:
 
 
 #: The first statements of an entry point's ``python -c`` line: SIGINT at its default action,
-#: then released, if its starter held it (see :func:`releases_sigint`).
+#: then the start-up guard, which releases SIGINT if its starter held it (see
+#: :func:`releases_sigint`): a signal while the node's modules import ends it quietly.
 GUARD_PREFIX = ('import signal; signal.signal(signal.SIGINT, signal.SIG_DFL); '
-                'signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]); ')
+                'from worm_common.startup import guard_startup; guard_startup(already=True); ')
 
 
 def releases_sigint(argv: Sequence[str]) -> bool:
@@ -111,10 +112,7 @@ def exec_command(found: Executable, args: list[str]) -> list[str]:
     assert found.entry_point is not None
     module, _, attr = found.entry_point.partition(':')
     attr = attr.split('[')[0].strip()
-    # The start-up guard first: a signal while the node's modules import ends it quietly.
-    code = (GUARD_PREFIX + 'from worm_common.startup import guard_startup; '
-            'guard_startup(already=True); '
-            'import functools, sys; from importlib import import_module; '
+    code = (GUARD_PREFIX + 'import functools, sys; from importlib import import_module; '
             f'func = functools.reduce(getattr, {attr.split(".")!r}, '
             f'import_module({module.strip()!r})); '
             f'sys.argv[0] = {found.name!r}; sys.exit(func())')

@@ -247,6 +247,7 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
         tail = ''.join(demo.lines[-20:])
         return {'error': f'worm demo exited {whole["exit"]}', 'output': tail, **whole}
     (g0, w0), (g1, w1) = demo.marks['gait'], demo.marks['stopped']
+    up = demo.marks['up'][0] if 'up' in demo.marks else None
     cpu = demo.tree.by_name(g0, g1)
     result: dict[str, Any] = {
         'runtime': env.get('WORM_RUNTIME', '') + (
@@ -257,15 +258,14 @@ def run_stack(cycles: int, load: int, env: dict[str, str], period: float) -> dic
         'system_up_s': demo.up_s, 'nodes_up_s': nodes_up(out / 'demo' / 'launch.log',
                                                          demo.marks.get('launch')),
         'startup_floor': floor,
-        'startup_cpu_s': sum(p.cpu_between(0.0, demo.marks['up'][0])
-                             for p in demo.tree.procs.values()) if 'up' in demo.marks else None,
+        'startup_cpu_s': sum(p.cpu_between(0.0, up)
+                             for p in demo.tree.procs.values()) if up is not None else None,
         'gait_s': g1 - g0,
         'gait_cpu_percent': {k: 100 * v / (g1 - g0) for k, v in sorted(cpu.items())},
     }
     result['gait_cpu_percent_total'] = sum(result['gait_cpu_percent'].values())
-    up = demo.marks['up'][0] if 'up' in demo.marks else None
     result['processes'] = [{'pid': p.pid, 'name': p.name, 'cpu_s': p.samples[-1][1],
-                            'startup_cpu_s': p.cpu_between(0.0, up) if up else None,
+                            'startup_cpu_s': p.cpu_between(0.0, up) if up is not None else None,
                             'gait_cpu_s': p.cpu_between(g0, g1)}
                            for p in demo.tree.procs.values()]
     result.update(bag_figures(out / 'demo' / 'bag', w0, w1))

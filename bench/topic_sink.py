@@ -28,6 +28,8 @@ class TopicSink(ros.Node):
         self.wanted = [resolve(t, '/worm') for t in DEFAULT_TOPICS]
         self.count = 0
         self.subscribed: set[str] = set()
+        self.qos = ros.QoSProfile(depth=10, reliability=ros.ReliabilityPolicy.BEST_EFFORT,
+                                  durability=ros.DurabilityPolicy.VOLATILE)
         self.create_timer(0.5, self._discover)
         self.get_logger().info(f'sink up: {len(self.wanted)} topics')
 
@@ -37,9 +39,8 @@ class TopicSink(ros.Node):
             types = graph.get(topic)
             if topic in self.subscribed or not types:
                 continue
-            qos = ros.QoSProfile(depth=10, reliability=ros.ReliabilityPolicy.BEST_EFFORT,
-                                 durability=ros.DurabilityPolicy.VOLATILE)
-            self.create_subscription(messages.get(types[0]), topic, self._take, qos, raw=True)
+            self.create_subscription(messages.get(types[0]), topic, self._take, self.qos,
+                                     raw=True)
             self.subscribed.add(topic)
 
     def _take(self, data: Any) -> None:
